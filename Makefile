@@ -1,0 +1,32 @@
+# shearband: `make run` and `make test` do all set-up (venv in .venv, install, Cython build).
+PY ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup run test derive bench lint clean
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+$(STAMP): $(BIN)/python pyproject.toml setup.py $(wildcard generated/*.pyx)
+	$(BIN)/python -m pip install -q -e '.[test]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: setup
+	$(BIN)/shearband linear-survey
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+derive: setup
+	$(BIN)/python -m shearband.derive
+
+lint: setup
+	$(BIN)/ruff check derive solver tests
+
+clean:
+	rm -rf $(VENV) build *.egg-info
