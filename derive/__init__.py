@@ -1,0 +1,1 @@
+"""Symbolic derivation (SymPy): the continuum theory and the code its generators print."""

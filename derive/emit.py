@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Sequence
+from pathlib import Path
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
@@ -57,11 +58,21 @@ def function_source(
     return "\n".join(lines) + "\n"
 
 
-def header(generator: str, inputs: Sequence[str], body: str) -> str:
-    """The stamp every generated file carries: what made it, from which inputs, a digest."""
-    digest = hashlib.sha256(("\n".join(inputs) + body).encode()).hexdigest()[:16]
+DERIVE = Path(__file__).resolve().parent
+
+
+def inputs_digest() -> str:
+    """sha256 over the sources of derive/ (sorted by name): the fingerprint of every generated file."""
+    h = hashlib.sha256()
+    for path in sorted(DERIVE.glob("*.py")):
+        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def header(generator: str, comment: str = "#") -> str:
+    """The stamp every generated file carries: what made it, from which inputs, SymPy version."""
     return (
-        f"# GENERATED FILE - do not edit. Written by {generator} (run `make derive`).\n"
-        f"# Inputs: {', '.join(inputs)}\n"
-        f"# SymPy {sp.__version__}; content digest {digest}\n"
+        f"{comment} GENERATED FILE - do not edit. Written by {generator} (run `make derive`).\n"
+        f"{comment} Inputs: derive/*.py, sha256 {inputs_digest()}\n"
+        f"{comment} SymPy {sp.__version__}\n"
     )

@@ -110,3 +110,37 @@ def reduced_matrix_layering() -> sp.Matrix:
     s = slow_subspace_layering()
     L2 = long_wave_orders()[1].subs(q_xi, 0)
     return (s.Lk * L2 * s.R).applyfunc(sp.simplify)
+
+
+@cache
+def slow_growth_rate() -> sp.Expr:
+    """sigma(q_zeta): the larger slow eigenvalue of M(q_zeta), in units of tau.
+
+    sigma = tr M / 2 + sqrt((tr M / 2)^2 - det M); the other root is the second slow branch.
+    """
+    M = reduced_matrix_layering()
+    tr, det = sp.simplify(M.trace()), sp.simplify(M.det())
+    return tr / 2 + sp.sqrt(tr**2 / 4 - det)
+
+
+def leading_order_values(nu_value: sp.Expr, theta_value: sp.Expr) -> dict[sp.Symbol, sp.Expr]:
+    """Substitutions for L1, L2 and M: Table 1 at e = 1, delta_bar from the energy balance."""
+    tv = hd.transport_values(nu_value, sp.Integer(1), order=1)
+    sub = {**tv, nu0: nu_value, theta0: theta_value}
+    sub[delta_bar] = delta_bar_value().subs(sub)
+    return sub
+
+
+@cache
+def neutral_oblique() -> tuple[sp.Matrix, sp.Matrix, sp.Expr]:
+    """For q_xi != 0: the one-dimensional kernel of L1 (right r, left l) and its O(eps^2) rate l L2 r / l r.
+
+    The shear mode leaves the kernel once q_xi != 0: L1 then has the root
+    lambda1 ~ q_xi q_zeta / |q|^2 (units of eps, the frozen-wavevector shear-acoustic
+    coupling), so only the pressure-balanced mode stays neutral.
+    """
+    L1, L2, _ = long_wave_orders()
+    (r,) = L1.nullspace()
+    (lt,) = L1.T.nullspace()
+    rate = sp.simplify((lt.T * L2 * r)[0, 0] / (lt.T * r)[0, 0])
+    return r, lt.T, rate

@@ -1,0 +1,178 @@
+"""Linear TDGL coefficients q_c, sigma_c, D-bar over nu_0, evaluated to 30 digits.
+
+Box and mode rule: zeta = eps y in [-1, 1) (the Lees-Edwards cell of height L = 2d/eps), so
+admissible layering modes are q = n pi, n >= 1; q_c is the one with the largest sigma(q).
+sigma_c = sigma(q_c); D-bar = -sigma''(q_c)/2, the O(q^2) coefficient about q_c. The paper's
+Eq. (10) has no first-derivative term, which is exact only where sigma'(q_c) = 0; we report
+sigma'(q_c) as `dsigma_dq` so the size of the dropped term is visible.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import cache
+
+import mpmath
+import sympy as sp
+
+from . import linear
+from .hydrodynamics import theta0
+
+DPS = 30
+N_MODES = 8
+NU_TABLE = [sp.Rational(50 + 5 * i, 1000) for i in range(81)]  # 0.050 ... 0.450
+CROSSING_RANGE = (0.05, 0.6)
+THETA_SURVEY = (sp.Rational(1, 10), sp.Rational(1, 2), sp.Integer(1), sp.Integer(2), sp.Integer(10))
+
+
+def _f(x: mpmath.mpf) -> float:
+    """A 30-digit value as a float rounded to 15 significant digits (reproducible text)."""
+    return float(mpmath.nstr(x, 15))
+
+
+@cache
+def _slow_rate_functions() -> tuple[Callable, Callable, Callable]:
+    x, q = sp.Symbol("x", positive=True), linear.q_zeta
+    sig = linear.slow_growth_rate().subs(linear.leading_order_values(x, theta0))
+    args = (x, theta0, q)
+    return tuple(sp.lambdify(args, f, "mpmath") for f in (sig, sp.diff(sig, q), sp.diff(sig, q, 2)))  # type: ignore[return-value]
+
+
+def sigma(nu_value: object, theta_value: object, q: object) -> mpmath.mpf:
+    """sigma(q) of the top slow layering branch at O(eps^2), units of tau."""
+    with mpmath.workdps(DPS):
+        return mpmath.re(_slow_rate_functions()[0](mpmath.mpf(nu_value), mpmath.mpf(theta_value), mpmath.mpf(q)))
+
+
+def most_unstable_mode(nu_value: object, theta_value: object) -> int:
+    """n of the admissible mode q = n pi with the largest sigma (n = 1 ... N_MODES)."""
+    rates = [sigma(nu_value, theta_value, n * mpmath.pi) for n in range(1, N_MODES + 1)]
+    return 1 + max(range(N_MODES), key=lambda i: rates[i])
+
+
+def row(nu_value: sp.Rational, theta_value: sp.Expr = sp.S.One) -> dict[str, object]:
+    """One table row: nu0, theta0, q_c, sigma_c, dsigma_dq, D."""
+    s, ds, d2s = _slow_rate_functions()
+    with mpmath.workdps(DPS):
+        x, th = mpmath.mpf(sp.N(nu_value, DPS)), mpmath.mpf(sp.N(theta_value, DPS))
+        n = most_unstable_mode(x, th)
+        qc = n * mpmath.pi
+        return {
+            "nu0": float(nu_value),
+            "theta0": float(theta_value),
+            "q_c": _f(qc),
+            "sigma_c": _f(mpmath.re(s(x, th, qc))),
+            "dsigma_dq": _f(mpmath.re(ds(x, th, qc))),
+            "D": _f(-mpmath.re(d2s(x, th, qc)) / 2),
+            "beta_bar": None,
+            "gamma_bar": None,
+        }
+
+
+def _bisect(f: Callable[[mpmath.mpf], mpmath.mpf], a: mpmath.mpf, b: mpmath.mpf) -> mpmath.mpf:
+    """Root of f in a bracket [a, b] with f(a) f(b) <= 0, by bisection to DPS digits."""
+    fa = f(a)
+    for _ in range(int(DPS * 3.4) + 8):
+        m = (a + b) / 2
+        fm = f(m)
+        if fm == 0:
+            return m
+        if (fm > 0) == (fa > 0):
+            a, fa = m, fm
+        else:
+            b = m
+    return (a + b) / 2
+
+
+def _sign_changes(f: Callable[[mpmath.mpf], mpmath.mpf], lo: float, hi: float, steps: int = 110) -> list[float]:
+    """Roots of f in (lo, hi): scan for sign changes, then refine each by bisection-secant."""
+    with mpmath.workdps(DPS):
+        xs = [mpmath.mpf(lo) + (mpmath.mpf(hi) - lo) * i / steps for i in range(steps + 1)]
+        vals = [f(v) for v in xs]
+        roots = []
+        for a, b, fa, fb in zip(xs, xs[1:], vals, vals[1:], strict=False):
+            if fa == 0 or fa * fb < 0:
+                roots.append(_f(_bisect(f, a, b)))
+        return roots
+
+
+def crossings(theta_value: sp.Expr = sp.S.One) -> dict[str, object]:
+    """nu0 in CROSSING_RANGE where sigma_c and the long-wave coefficient sigma''(0)/2 change sign."""
+    th = mpmath.mpf(sp.N(theta_value, DPS))
+    _, _, d2s = _slow_rate_functions()
+
+    def sigma_c(x: mpmath.mpf) -> mpmath.mpf:
+        return sigma(x, th, most_unstable_mode(x, th) * mpmath.pi)
+
+    def long_wave(x: mpmath.mpf) -> mpmath.mpf:
+        return mpmath.re(d2s(x, th, mpmath.mpf("1e-12")))
+
+    return {
+        "sigma_c": _sign_changes(sigma_c, *CROSSING_RANGE),
+        "long_wave_sigma2": _sign_changes(long_wave, *CROSSING_RANGE),
+        "beta_bar": None,
+        "gamma_bar": None,
+    }
+
+
+def conventions() -> dict[str, str]:
+    """The conventions block of coefficients.json, in words."""
+    return {
+        "units": "mass m, length d, time 2d/U; tau = eps^2 t, (xi, zeta) = eps (x, y); rates in units of tau",
+        "theta0": "theta0 = 1 unless stated; e follows from the energy balance and -> 1 at leading order",
+        "box": "zeta in [-1, 1) (Lees-Edwards cell of height L = 2d/eps); admissible modes q = n pi",
+        "q_c": "the admissible q = n pi (n = 1..8) with the largest slow growth rate sigma(q)",
+        "sigma_c": "top eigenvalue of the reduced slow matrix M(q) = Lk L2 R at q = q_c",
+        "D": "-sigma''(q_c)/2; dsigma_dq = sigma'(q_c) is the first-derivative term Eq. (10) omits",
+        "normalisation": "right kernel vectors R: shear mode (0,1,0,0), pressure-balanced mode "
+        "(-p, 0, 0, theta0 p'); left vectors Lk dual, Lk R = 1",
+        "beta_bar, gamma_bar": "null: not derived yet (weakly nonlinear expansion pending)",
+        "precision": "evaluated with mpmath at 30 digits, stored rounded to 15 significant digits",
+    }
+
+
+def coefficients_document() -> dict[str, object]:
+    """Everything in generated/coefficients.json."""
+    return {
+        "conventions": conventions(),
+        "table": [row(v) for v in NU_TABLE],
+        "crossings": crossings(),
+    }
+
+
+def linear_survey() -> dict[str, object]:
+    """Linear stability of the box over nu0 in [0.05, 0.6] and several theta0.
+
+    For each theta0: the largest sigma_c found, the long-wave crossing, and for a few nu0 the
+    critical box height L_c (units of d, times eps) above which the n = 1 mode is unstable.
+    """
+    out = []
+    grid = [sp.Rational(50 + 5 * i, 1000) for i in range(111)]
+    for th in THETA_SURVEY:
+        thm = mpmath.mpf(sp.N(th, DPS))
+        best = max((sigma(sp.N(v, DPS), thm, mpmath.pi), float(v)) for v in grid)
+        boxes = {}
+        for v in (sp.Rational(35, 100), sp.Rational(4, 10), sp.Rational(5, 10), sp.Rational(6, 10)):
+            xv = mpmath.mpf(sp.N(v, DPS))
+            with mpmath.workdps(DPS):
+                if sigma(xv, thm, mpmath.mpf("1e-6")) <= 0:
+                    boxes[str(float(v))] = None
+                    continue
+                qmax = _bisect(lambda qq, xv=xv, thm=thm: sigma(xv, thm, qq), mpmath.mpf("1e-6"), mpmath.pi)
+                boxes[str(float(v))] = _f(2 * mpmath.pi / qmax)
+        out.append(
+            {
+                "theta0": float(th),
+                "max_sigma_q_pi": _f(best[0]),
+                "at_nu0": best[1],
+                "unstable_box_modes": bool(best[0] > 0),
+                "long_wave_crossings": crossings(th)["long_wave_sigma2"],
+                "critical_box_eps_L": boxes,
+            }
+        )
+    return {
+        "description": "sigma(q = pi) is the least stable admissible layering mode of the box zeta in [-1,1); "
+        "critical_box_eps_L is eps * L_c, the box height (units of d, times eps) above which the longest mode "
+        "2 pi / (eps L) has sigma > 0 (null: no long-wave instability at that nu0)",
+        "survey": out,
+    }

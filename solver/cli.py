@@ -1,0 +1,158 @@
+"""The `shearband` command line: query the model, run scenes.
+
+Every sub-command prints a readable table, or JSON with --json. Bad input ends with a one-line
+error naming the parameter and its valid range, exit status 2, and no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+
+from . import __version__, linear_theory, state
+from .state import ParameterError
+
+EXIT_USAGE = 2
+
+
+def _emit(data: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(data, indent=1))
+        return
+    width = max(len(k) for k in data)
+    for k, v in data.items():
+        if isinstance(v, float):
+            v = f"{v:.10g}"
+        elif isinstance(v, list):
+            v = "\n".join(
+                (" " * (width + 2) if i else "") + (f"{x[0]:+.10e} {x[1]:+.10e}i" if isinstance(x, list) else str(x))
+                for i, x in enumerate(v)
+            )
+        print(f"{k:<{width}}  {v}")
+
+
+def _transport(args: argparse.Namespace) -> None:
+    state.check_nu0(args.nu0)
+    state.check_e(args.e)
+    from shearband.generated import model
+
+    _emit({k: float(v) for k, v in model.table1(args.nu0, args.e).items()}, args.json)
+
+
+def _linear(args: argparse.Namespace) -> None:
+    st = state.resolve(args.nu0, args.eps, theta0=args.theta0, e=args.e)
+    ev = linear_theory.eigenvalues(st, args.eps * args.q_xi, args.eps * args.q_zeta)
+    _emit(
+        {
+            "nu0": st.nu0,
+            "eps": st.eps,
+            "e": st.e,
+            "theta0": st.theta0,
+            "q_xi": args.q_xi,
+            "q_zeta": args.q_zeta,
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in ev],
+            "sigma_asymptotic": linear_theory.sigma_asymptotic(st.nu0, st.theta0, args.q_xi, args.q_zeta),
+            "sigma_exact_over_eps2": _top_slow(ev, args.eps, 2 if args.q_xi == 0 else 1),
+        },
+        args.json,
+    )
+
+
+def _top_slow(ev: Sequence[complex], eps: float, n_slow: int) -> float:
+    """Largest real part among the n_slow eigenvalues of smallest modulus (the slow ones), over eps^2."""
+    return max(z.real for z in sorted(ev, key=abs)[:n_slow]) / eps**2
+
+
+def _coefficients(args: argparse.Namespace) -> None:
+    if args.e is not None:
+        theta0 = state.theta0_of_e(args.nu0, args.e, args.eps)
+    else:
+        theta0 = 1.0 if args.theta0 is None else args.theta0
+    row = linear_theory.coefficient_row(args.nu0, theta0)
+    row.update({"beta_bar": None, "gamma_bar": None})
+    _emit(row, args.json)
+
+
+def _linear_survey(args: argparse.Namespace) -> None:
+    rows = [linear_theory.coefficient_row(nu) for nu in (0.20, 0.26)]
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return
+    print("Linear theory at the paper's densities (theta0 = 1, box zeta in [-1, 1), units of tau):")
+    print(f"{'nu0':>6} {'q_c':>9} {'sigma_c':>12} {'D':>10} {'dsigma/dq':>11}")
+    for r in rows:
+        print(f"{r['nu0']:6.3f} {r['q_c']:9.5f} {r['sigma_c']:12.6f} {r['D']:10.6f} {r['dsigma_dq']:11.6f}")
+    print("sigma_c < 0: the homogeneous shear state is linearly stable there (the paper says unstable).")
+    print("See generated/linear_survey.json and docs/linear-theory.md.")
+
+
+def _number(name: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage block)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every sub-command."""
+    p = _Parser(prog="shearband", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"shearband {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    t = sub.add_parser("transport", help="Table 1 functions g, p, xi, eta, kappa, lambda at (nu0, e)")
+    t.add_argument("--nu0", type=_number("nu0"), required=True)
+    t.add_argument("--e", type=_number("e"), required=True)
+    t.add_argument("--json", action="store_true")
+    t.set_defaults(func=_transport)
+
+    ln = sub.add_parser("linear", help="spectrum of the linearised operator at wavevector eps*(q_xi, q_zeta)")
+    ln.add_argument("--nu0", type=_number("nu0"), required=True)
+    ln.add_argument("--eps", type=_number("eps"), required=True)
+    ln.add_argument("--theta0", type=_number("theta0"))
+    ln.add_argument("--e", type=_number("e"))
+    ln.add_argument("--q-zeta", type=_number("q-zeta"), required=True)
+    ln.add_argument("--q-xi", type=_number("q-xi"), default=0.0)
+    ln.add_argument("--json", action="store_true")
+    ln.set_defaults(func=_linear)
+
+    c = sub.add_parser("coefficients", help="TDGL coefficients q_c, sigma_c, D, beta_bar, gamma_bar at nu0")
+    c.add_argument("--nu0", type=_number("nu0"), required=True)
+    c.add_argument("--theta0", type=_number("theta0"))
+    c.add_argument("--e", type=_number("e"))
+    c.add_argument("--eps", type=_number("eps"), default=0.01, help="needed with --e (default 0.01)")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(func=_coefficients)
+
+    s = sub.add_parser("linear-survey", help="linear theory at the paper's two densities")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_linear_survey)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `shearband` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "theta0", None) is not None and getattr(args, "e", None) is not None:
+        parser.exit(EXIT_USAGE, "shearband: error: give exactly one of --theta0 and --e\n")
+    try:
+        args.func(args)
+    except ParameterError as exc:
+        parser.exit(EXIT_USAGE, f"shearband: error: {exc}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
