@@ -13,7 +13,7 @@ import mpmath
 import pytest
 import sympy
 
-mpmath.mp.dps = 50
+DPS = 50  # working precision of the hand computation (set locally, not globally)
 
 KEYS = ("g", "p", "xi", "eta", "kappa", "lambda")
 # (nu, e): elastic, weakly and strongly inelastic, dilute to dense
@@ -42,6 +42,7 @@ def mp(x: Fraction) -> mpmath.mpf:
     return mpmath.mpf(x.numerator) / x.denominator
 
 
+@mpmath.workdps(DPS)
 def table1_by_hand(nu: Fraction, e: Fraction) -> dict[str, mpmath.mpf]:
     """Table 1 of the paper, rational parts exact, transcendental prefactors in mpmath."""
     g = g_exact(nu)
@@ -91,6 +92,7 @@ def model_module():
     return model
 
 
+@mpmath.workdps(DPS)
 def test_hand_derivative_of_nu2g_matches_numerical_derivative() -> None:
     for nu in (Fraction(1, 10), Fraction(13, 50), Fraction(3, 5)):
         numeric = mpmath.diff(lambda x: x**2 * (1 - 7 * x / 16) / (1 - x) ** 2, mp(nu))
