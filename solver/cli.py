@@ -105,6 +105,22 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
+def _add_run(sub: argparse._SubParsersAction) -> None:
+    """`shearband run SCENE [--out DIR] [--set KEY=VALUE ...] [--force]` (solver/runner.py)."""
+
+    def run(args: argparse.Namespace) -> None:
+        from . import runner
+
+        runner.cli(args)
+
+    r = sub.add_parser("run", help="run a TDGL scene file (scenes/*.toml): snapshots, steady state, figures")
+    r.add_argument("scene", help="path of the scene file")
+    r.add_argument("--out", help="output directory (default runs/<scene name>)")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scene value (repeatable)")
+    r.add_argument("--force", action="store_true", help="run even above the RK4 stability bound")
+    r.set_defaults(func=run)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command."""
     p = _Parser(prog="shearband", description=__doc__.splitlines()[0])
@@ -138,6 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("linear-survey", help="linear theory at the paper's two densities")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_linear_survey)
+    _add_run(sub)
     return p
 
 

@@ -1,0 +1,235 @@
+"""RK4 driver around the generated kernels: stage-time D1, D2, blow-up detection, the stability bound.
+
+Linear stability of the scheme. On the periodic grid the mode exp(i(a i + b j)), a = 2 pi k / n_xi,
+b = 2 pi l / n_zeta, is an eigenvector of the discretised linear part of Eqs. (16)/(17) (stencils
+(18)-(20)), with the real eigenvalue
+
+    lambda(a, b) = sigma_c - (4 D1 / h^2) sin^2(a/2) - (4 D / h^2) sin^2(b/2) - (D2 / h^2) sin(a) sin(b)
+
+(the mixed stencil gives (2 cos(a+b) - 2 cos(a-b)) / (4 h^2) = -sin a sin b / h^2). Classic RK4 is
+stable for real lambda dtau in [RK4_REAL_LIMIT, 0], RK4_REAL_LIMIT = -2.78529356..., the negative real
+root of 1 + z + z^2/2 + z^3/6 + z^4/24 = 1. Linearising instead about the uniform steady state
+|A|^2 = R (sigma_c + beta_bar R + eps gamma_bar R^2 = 0) replaces sigma_c by 2 R G'(R) on the amplitude
+mode and by 0 on the phase mode. The bound is dtau_max = |RK4_REAL_LIMIT| / |lambda_min|, lambda_min the
+most negative eigenvalue over all modes, both linearisations and every stage time of the run (D1, D2
+depend on tau).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import kernels
+from .coefficients import D12Provider
+
+RK4_REAL_LIMIT = float(min(r.real for r in np.roots([1 / 24, 1 / 6, 1 / 2, 1]) if abs(r.imag) < 1e-12))
+STAGE_OFFSETS = np.array([0.0, 0.5, 0.5, 1.0])
+
+
+class BlowUp(RuntimeError):
+    """NaN, Inf or a runaway |A| appeared; `step` and `tau` say where."""
+
+    def __init__(self, step: int, tau: float, message: str):
+        super().__init__(message)
+        self.step, self.tau = step, tau
+
+
+class StabilityError(ValueError):
+    """dtau above the linear RK4 stability bound (pass force=True / --force to run anyway)."""
+
+
+def uniform_steady_R(sigma_c: float, beta_bar: float, gamma_bar: float | None, eps: float, model: str) -> float | None:
+    """|A|^2 of the stable uniform steady state (None if only A = 0)."""
+    g = eps * gamma_bar if (model == "quintic" and gamma_bar) else 0.0
+    if g == 0.0:
+        if beta_bar < 0 and sigma_c > 0:
+            return -sigma_c / beta_bar
+        return None
+    disc = beta_bar**2 - 4 * g * sigma_c
+    if disc < 0:
+        return None
+    roots = [(-beta_bar + s * math.sqrt(disc)) / (2 * g) for s in (1.0, -1.0)]
+    stable = [R for R in roots if R > 0 and 2 * R * (beta_bar + 2 * g * R) < 0]
+    return max(stable) if stable else None
+
+
+def _diffusion_min(nx: int, nz: int, h: float, D: float, D1: np.ndarray, D2: np.ndarray) -> np.ndarray:
+    """min over grid modes of the diffusive eigenvalue (without sigma), for each (D1, D2) pair."""
+    a = 2 * np.pi * np.arange(nx) / nx
+    b = 2 * np.pi * np.arange(nz) / nz
+    sa2, sb2 = np.sin(a / 2) ** 2, np.sin(b / 2) ** 2
+    sa, sb = np.sin(a), np.sin(b)
+    out = np.empty(len(D1))
+    for k, (d1, d2) in enumerate(zip(D1, D2, strict=True)):
+        lam = -(4 * d1 * sa2[:, None] + 4 * D * sb2[None, :] + d2 * sa[:, None] * sb[None, :]) / h**2
+        out[k] = lam.min()
+    return out
+
+
+def _diffusion_max(nx: int, nz: int, h: float, D: float, d1: float, d2: float) -> float:
+    a = 2 * np.pi * np.arange(nx) / nx
+    b = 2 * np.pi * np.arange(nz) / nz
+    lam = -(4 * d1 * np.sin(a / 2)[:, None] ** 2 + 4 * D * np.sin(b / 2)[None, :] ** 2) / h**2
+    lam -= d2 * np.sin(a)[:, None] * np.sin(b)[None, :] / h**2
+    return float(lam.max())
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    lambda_min: float  # most negative eigenvalue (units 1/tau)
+    tau_at: float  # stage time where it occurs
+    dtau_max: float  # |RK4_REAL_LIMIT| / |lambda_min|
+    dtau: float
+    lambda_max: float  # most positive eigenvalue over the sampled times (growth; > 0 if sigma_c > 0)
+    well_posed: bool  # D1 >= 0, D >= 0, D1 D >= D2^2 / 4 at every sampled time
+    samples: int
+
+    @property
+    def ok(self) -> bool:
+        return self.dtau <= self.dtau_max
+
+    def as_dict(self) -> dict:
+        return {
+            "rk4_real_axis_limit": RK4_REAL_LIMIT,
+            "lambda_min": self.lambda_min,
+            "tau_of_lambda_min": self.tau_at,
+            "dtau_max": self.dtau_max,
+            "dtau": self.dtau,
+            "lambda_min_dtau": self.lambda_min * self.dtau,
+            "lambda_max": self.lambda_max,
+            "diffusion_tensor_psd": self.well_posed,
+            "tau_samples": self.samples,
+        }
+
+
+def stability(
+    shape: tuple[int, int],
+    h: float,
+    dtau: float,
+    tau_end: float,
+    model: str,
+    dim: int,
+    sigma_c: float,
+    D: float,
+    beta_bar: float,
+    gamma_bar: float | None,
+    eps: float,
+    d12: D12Provider,
+    max_samples: int = 2001,
+) -> StabilityReport:
+    """The linear RK4 bound over the stage times of [0, tau_end] (sampled at most max_samples times)."""
+    nx, nz = shape if dim == 2 else (1, shape[1])
+    nsteps = max(1, int(math.ceil(tau_end / dtau - 1e-9)))
+    if nsteps * 2 + 1 <= max_samples:
+        taus = np.unique(np.concatenate([np.arange(nsteps + 1) * dtau, (np.arange(nsteps) + 0.5) * dtau]))
+    else:
+        taus = np.linspace(0.0, tau_end, max_samples)
+    D1, D2 = d12.values(taus)
+    if dim == 1:
+        D1, D2 = np.zeros_like(taus), np.zeros_like(taus)
+    pairs, inverse = np.unique(np.stack([D1, D2]), axis=1, return_inverse=True)  # constants: one pair
+    diff = _diffusion_min(nx, nz, h, D, pairs[0], pairs[1])[np.ravel(inverse)]
+    shifts = [sigma_c]
+    R = uniform_steady_R(sigma_c, beta_bar, gamma_bar, eps, model)
+    if R is not None:
+        g = eps * (gamma_bar or 0.0) if model == "quintic" else 0.0
+        shifts.append(min(0.0, 2 * R * (beta_bar + 2 * g * R)))
+    lam = diff + min(shifts)
+    k = int(np.argmin(lam))
+    lam_min = float(lam[k])
+    dmax = math.inf if lam_min >= 0 else abs(RK4_REAL_LIMIT) / abs(lam_min)
+    psd = bool(np.all(D1 >= 0) and D >= 0 and np.all(D1 * D >= D2**2 / 4 - 1e-15))
+    lam_max = sigma_c + max(_diffusion_max(nx, nz, h, D, float(a), float(b)) for a, b in pairs.T)
+    return StabilityReport(lam_min, float(taus[k]), dmax, dtau, lam_max, psd, len(taus))
+
+
+class Stepper:
+    """Classic RK4 with the fused generated kernels; A advanced in place, four arrays in all.
+
+    tau of step k is tau0 + k dtau exactly (no accumulated time error); D1, D2 are taken from d12 at
+    the stage times tau_k, tau_k + dtau/2 (stages 2 and 3), tau_k + dtau.
+    """
+
+    def __init__(
+        self,
+        A: np.ndarray,
+        dtau: float,
+        h: float,
+        model: str,
+        dim: int,
+        sigma_c: float,
+        D: float,
+        beta_bar: float,
+        gamma_bar: float | None,
+        eps: float,
+        d12: D12Provider,
+        runaway: float = 1e6,
+        tau0: float = 0.0,
+        which: str | None = None,
+    ):
+        self.A = np.ascontiguousarray(A, dtype=np.complex128).copy()
+        if self.A.ndim != 2 or self.A.shape[1] < 3:
+            raise ValueError("A must be a 2D array with at least 3 points along zeta")
+        self._work = [np.zeros_like(self.A) for _ in range(3)]
+        self.dtau, self.h, self.tau0 = float(dtau), float(h), float(tau0)
+        self.variant = kernels.variant(model, dim)
+        self.module = kernels.module(which)
+        self._rk4 = self.module.RK4[self.variant]
+        self._rhs = self.module.RHS[self.variant]
+        self.sigma_c, self.D, self.beta_bar = float(sigma_c), float(D), float(beta_bar)
+        self.gamma_bar = float(gamma_bar or 0.0) if model == "quintic" else 0.0
+        self.eps, self.d12, self.runaway = float(eps), d12, float(runaway)
+        self.dim = dim
+        self.step = 0
+
+    @property
+    def tau(self) -> float:
+        return self.tau0 + self.step * self.dtau
+
+    def _tables(self, nsteps: int) -> tuple[np.ndarray, np.ndarray]:
+        k = self.step + np.arange(nsteps)[:, None]
+        taus = self.tau0 + (k + STAGE_OFFSETS[None, :]) * self.dtau
+        if self.dim == 1:
+            z = np.zeros_like(taus)
+            return z, z
+        d1, d2 = self.d12.values(taus)
+        return np.ascontiguousarray(d1, dtype=float), np.ascontiguousarray(d2, dtype=float)
+
+    def advance(self, nsteps: int) -> None:
+        """nsteps RK4 steps; BlowUp (A keeps the offending step) on NaN, Inf or |Re A|, |Im A| > runaway."""
+        if nsteps <= 0:
+            return
+        d1, d2 = self._tables(nsteps)
+        U1, U2, C = self._work
+        done, blown = self._rk4(
+            self.A, U1, U2, C, self.dtau, self.sigma_c, self.D, d1, d2, self.beta_bar, self.gamma_bar, self.eps,
+            self.h, self.runaway,
+        )  # fmt: skip
+        self.step += done
+        if blown:
+            what = "NaN/Inf" if not np.all(np.isfinite(self.A)) else f"|A| above the runaway threshold {self.runaway:g}"
+            raise BlowUp(
+                self.step,
+                self.tau,
+                f"blow-up at step {self.step} (tau = {self.tau:.6g}): {what}; reduce time.dtau (see the stability"
+                " bound in summary.json) or check the coefficients",
+            )
+
+    def rhs(self, A: np.ndarray | None = None, tau: float | None = None) -> np.ndarray:
+        """F(A) at time tau (defaults: the current state and time)."""
+        A = self.A if A is None else np.ascontiguousarray(A, dtype=np.complex128)
+        tau = self.tau if tau is None else tau
+        d1, d2 = (0.0, 0.0) if self.dim == 1 else (float(x) for x in self.d12(tau))
+        out = np.empty_like(A)
+        self._rhs(A, out, self.sigma_c, self.D, d1, d2, self.beta_bar, self.gamma_bar, self.eps, self.h)
+        return out
+
+    def steady_ratio(self) -> float:
+        """max |dA/dtau| / max |A| (inf if A = 0 ... never: 0/0 gives nan -> handled by the caller)."""
+        amax = float(np.abs(self.A).max())
+        if amax == 0.0:
+            return 0.0
+        return float(np.abs(self.rhs()).max()) / amax
