@@ -65,6 +65,25 @@ def paper_notes(scene: Scene, c: Coefficients) -> list[str]:
         )
     else:
         notes.append(f"sigma_c = {c.sigma_c:.6g} > 0: the homogeneous state is linearly unstable (bands can grow).")
+    derived_beta = c.sources.get("beta_bar", "").startswith("generated/")
+    if derived_beta and scene.nu0 < 0.245 and c.beta_bar > 0:
+        notes.append(
+            f"derived beta_bar = {c.beta_bar:.6g} > 0 at nu0 = {scene.nu0:g}; the paper states beta_bar < 0"
+            " (supercritical) for nu0 < 0.245."
+        )
+    g = c.gamma_bar
+    if (
+        c.sources.get("gamma_bar", "").startswith("generated/")
+        and 0.245 < scene.nu0 < 0.275
+        and g is not None
+        and g > 0
+    ):
+        notes.append(
+            f"derived gamma_bar = {g:.6g} > 0 at nu0 = {scene.nu0:g}; the paper states beta_bar > 0 and gamma_bar < 0"
+            " (subcritical, Eq. (17) converges) for 0.245 < nu0 < 0.275."
+        )
+    for f in c.forced:
+        notes.append(f"run with --force past: {f}")
     if any(k == "override" for k in c.sources.values()):
         notes.append("coefficients overridden (see overrides): this run explores, it is not the derived model.")
     return notes
@@ -85,7 +104,7 @@ def run_scene(
     Raises SceneError (bad scene/coefficients), StabilityError (dtau above the bound, not forced) before
     any file is written, and BlowUp after writing what was reached.
     """
-    c = resolve_coefficients(scene, d12)
+    c = resolve_coefficients(scene, d12, force=force)
     stab = stability(
         scene.shape, scene.h, scene.dtau, scene.tau_end, scene.model, scene.dim, c.sigma_c, c.D, c.beta_bar,
         c.gamma_bar, c.eps, c.d12,

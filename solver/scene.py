@@ -298,6 +298,7 @@ class Coefficients:
     eps: float
     d12: coef.D12Provider
     sources: Mapping[str, str]
+    forced: tuple[str, ...] = ()  # refusals overridden by --force
 
     def as_dict(self) -> dict:
         return {
@@ -308,6 +309,7 @@ class Coefficients:
             "eps": self.eps,
             "D1_D2": self.d12.describe(),
             "sources": dict(self.sources),
+            "forced_past": list(self.forced),
         }
 
 
@@ -338,10 +340,12 @@ def check_convergence(model: str, sigma_c: float, beta_bar: float, gamma_bar: fl
         check_convergence("cubic", sigma_c, beta_bar, None, eps)
 
 
-def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None) -> Coefficients:
+def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None, force: bool = False) -> Coefficients:
     """The coefficients of a scene: the derived row with overrides, or the explicit numbers.
 
     A `d12` handed in (a hook d12(tau) -> (D1, D2)) replaces whatever the scene says about D1, D2.
+    force=True turns the convergence refusal into a recorded warning (`Coefficients.forced`): the run
+    then shows what the equation does, and blow-up detection stops it if it diverges.
     """
     vals = dict(scene.coeff_values)
     sources: dict[str, str] = {}
@@ -370,7 +374,13 @@ def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None) -> C
         out["gamma_bar"] = None if g is None else float(g)
     if out["D"] < 0:
         raise SceneError(f"D = {out['D']:g} < 0: backward diffusion, Eq. (16) is ill-posed")
-    check_convergence(scene.model, out["sigma_c"], out["beta_bar"], out["gamma_bar"], scene.eps)
+    forced: list[str] = []
+    try:
+        check_convergence(scene.model, out["sigma_c"], out["beta_bar"], out["gamma_bar"], scene.eps)
+    except SceneError as exc:
+        if not force:
+            raise SceneError(f"{exc} (--force runs it anyway)") from None
+        forced.append(str(exc))
     if d12 is None:
         d1, d2 = vals.get("D1", "derived"), vals.get("D2", "derived")
         if scene.dim == 1 and "D1" not in vals and "D2" not in vals:
@@ -396,6 +406,7 @@ def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None) -> C
         eps=scene.eps,
         d12=d12,
         sources=sources,
+        forced=tuple(forced),
     )
 
 

@@ -25,11 +25,16 @@ def fresh() -> str:
     return codegen.kernel_source()
 
 
+def _unstamped(text: str) -> list[str]:
+    return [ln for ln in text.splitlines() if "sha256" not in ln and not ln.startswith("INPUT_DIGEST")]
+
+
 def test_committed_kernels_equal_a_fresh_emission_byte_for_byte(fresh):
     committed = (GENERATED / codegen.OUTPUT).read_text()
     if _stamped_sympy(committed) != sp.__version__:
         pytest.skip(f"generated with SymPy {_stamped_sympy(committed)}, running {sp.__version__}")
-    assert committed == fresh, "generated/tdgl_kernels.pyx is stale: run `make derive`"
+    assert _unstamped(committed) == _unstamped(fresh), "the kernels changed: run `make derive`"
+    assert committed == fresh, "only the stamp is stale (derive/*.py changed since): run `make derive`"
     assert (GENERATED / codegen.OUTPUT_AVX2).read_text() == codegen.avx2_source()
 
 

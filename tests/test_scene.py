@@ -255,3 +255,35 @@ def test_closed_form_hybrid_d1_d2_start_at_d1_0_and_decay():
     assert c(0.0) == (0.4, 0.0)
     d1, d2 = c.values(np.array([[0.0, 0.7, 1.35]]))
     assert d1.shape == (1, 3) and d1[0, 2] < 1e-12 and np.all(d2 == 0)
+
+
+def test_force_runs_past_the_convergence_refusal_and_records_it(tmp_path):
+    s = from_dict(doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0, time__snapshots=[]))
+    with pytest.raises(SceneError, match="--force runs it anyway"):
+        resolve_coefficients(s)
+    summary = runner.run_scene(s, out=tmp_path / "f", force=True, figures=False)
+    assert summary["coefficients"]["forced_past"] and any("--force" in n for n in summary["notes"])
+
+
+def test_steady_state_stop_from_uniform_data(tmp_path):
+    s = from_dict(
+        doc(initial__kind="uniform", initial__amplitude=0.1, grid__n=8, initial__max_wavenumber=2, time__dtau=1e-3,
+            time__tau_end=50.0, time__snapshots=[0.5], time__steady_tol=1e-9)  # fmt: skip
+    )
+    summary = runner.run_scene(s, out=tmp_path / "u", figures=False)
+    assert summary["status"] == "steady" and summary["steady"]["reached"]
+    assert summary["steady"]["ratio"] <= 1e-9 and summary["tau_final"] < 50.0
+    assert summary["snapshots"][-1]["max_abs"] == pytest.approx(2.0**0.5, rel=1e-8)  # |A|^2 = -sigma/beta
+
+
+def test_decay_to_zero_is_a_steady_state(tmp_path):
+    s = from_dict(doc(coefficients__sigma_c=-5.0, time__tau_end=50.0, time__snapshots=[], time__dtau=1e-3))
+    summary = runner.run_scene(s, out=tmp_path / "z", figures=False)
+    assert summary["status"] == "steady" and summary["snapshots"][-1]["max_abs"] <= 1e-12
+
+
+def test_one_dimensional_scene_runs(tmp_path):
+    s = from_dict(doc(scene__dim=1, scene__model="quintic", time__tau_end=0.02, time__snapshots=[0.01]))
+    summary = runner.run_scene(s, out=tmp_path / "d1", figures=True)
+    assert summary["kernel"]["variant"] == "quintic1d" and summary["scene"]["grid"]["shape"] == [1, 16]
+    assert (tmp_path / "d1" / "fig1_maps.png").exists()
