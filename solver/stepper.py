@@ -62,11 +62,39 @@ def _diffusion_min(nx: int, nz: int, h: float, D: float, D1: np.ndarray, D2: np.
     b = 2 * np.pi * np.arange(nz) / nz
     sa2, sb2 = np.sin(a / 2) ** 2, np.sin(b / 2) ** 2
     sa, sb = np.sin(a), np.sin(b)
+    D1, D2 = np.asarray(D1, float), np.asarray(D2, float)
     out = np.empty(len(D1))
-    for k, (d1, d2) in enumerate(zip(D1, D2, strict=True)):
-        lam = -(4 * d1 * sa2[:, None] + 4 * D * sb2[None, :] + d2 * sa[:, None] * sb[None, :]) / h**2
-        out[k] = lam.min()
+    base = 4 * D * sb2[None, :]
+    step = max(1, 2_000_000 // (nx * nz))
+    for k0 in range(0, len(D1), step):  # chunks of samples, broadcast over the modes
+        d1, d2 = D1[k0 : k0 + step, None, None], D2[k0 : k0 + step, None, None]
+        lam = -(4 * d1 * sa2[None, :, None] + base[None] + d2 * (sa[:, None] * sb[None, :])[None]) / h**2
+        out[k0 : k0 + step] = lam.reshape(len(lam), -1).min(axis=1)
     return out
+
+
+def _hull_vertices(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Indices of the vertices of the convex hull of the points (x, y) (Andrew's monotone chain),
+    the first index of each distinct point; a single point or a segment gives its end points."""
+    pts, first = np.unique(np.stack([x, y], axis=1), axis=0, return_index=True)
+    if len(pts) <= 2:
+        return np.sort(first)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[int] = []
+    upper: list[int] = []
+    for i in range(len(pts)):
+        while len(lower) >= 2 and cross(pts[lower[-2]], pts[lower[-1]], pts[i]) <= 0:
+            lower.pop()
+        lower.append(i)
+    for i in reversed(range(len(pts))):
+        while len(upper) >= 2 and cross(pts[upper[-2]], pts[upper[-1]], pts[i]) <= 0:
+            upper.pop()
+        upper.append(i)
+    verts = sorted(set(lower[:-1] + upper[:-1]))
+    return np.sort(first[verts])
 
 
 def _diffusion_max(nx: int, nz: int, h: float, D: float, d1: float, d2: float) -> float:
@@ -119,19 +147,30 @@ def stability(
     eps: float,
     d12: D12Provider,
     max_samples: int = 2001,
+    dense_steps: int = 2000,
 ) -> StabilityReport:
-    """The linear RK4 bound over the stage times of [0, tau_end] (sampled at most max_samples times)."""
+    """The linear RK4 bound over the stage times of [0, tau_end]: every stage time of the first
+    dense_steps steps, and max_samples evenly spaced times over the whole run."""
     nx, nz = shape if dim == 2 else (1, shape[1])
     nsteps = max(1, int(math.ceil(tau_end / dtau - 1e-9)))
-    if nsteps * 2 + 1 <= max_samples:
-        taus = np.unique(np.concatenate([np.arange(nsteps + 1) * dtau, (np.arange(nsteps) + 0.5) * dtau]))
-    else:
-        taus = np.linspace(0.0, tau_end, max_samples)
+    # every stage time of the first dense_steps steps (where the hybrid D1, D2 change fastest), then an even
+    # sampling of the whole run
+    dense = min(nsteps, dense_steps)
+    taus = np.unique(
+        np.concatenate(
+            [np.arange(dense + 1) * dtau, (np.arange(dense) + 0.5) * dtau, np.linspace(0.0, tau_end, max_samples)]
+        )
+    )
     D1, D2 = d12.values(taus)
     if dim == 1:
         D1, D2 = np.zeros_like(taus), np.zeros_like(taus)
-    pairs, inverse = np.unique(np.stack([D1, D2]), axis=1, return_inverse=True)  # constants: one pair
-    diff = _diffusion_min(nx, nz, h, D, pairs[0], pairs[1])[np.ravel(inverse)]
+    # Over the modes, the diffusive eigenvalue is affine in (D1, D2): its minimum is concave and its
+    # maximum convex in (D1, D2), so both extremes over the sampled times sit at vertices of the convex
+    # hull of the sampled (D1, D2) points. Only those are evaluated (exact, and fast for any provider).
+    hull = _hull_vertices(D1, D2)
+    diff_h = _diffusion_min(nx, nz, h, D, D1[hull], D2[hull])
+    diff = np.full(len(taus), np.inf)
+    diff[hull] = diff_h
     shifts = [sigma_c]
     R = uniform_steady_R(sigma_c, beta_bar, gamma_bar, eps, model)
     if R is not None:
@@ -142,7 +181,7 @@ def stability(
     lam_min = float(lam[k])
     dmax = math.inf if lam_min >= 0 else abs(RK4_REAL_LIMIT) / abs(lam_min)
     psd = bool(np.all(D1 >= 0) and D >= 0 and np.all(D1 * D >= D2**2 / 4 - 1e-15))
-    lam_max = sigma_c + max(_diffusion_max(nx, nz, h, D, float(a), float(b)) for a, b in pairs.T)
+    lam_max = sigma_c + max(_diffusion_max(nx, nz, h, D, float(D1[i]), float(D2[i])) for i in hull)
     return StabilityReport(lam_min, float(taus[k]), dmax, dtau, lam_max, psd, len(taus))
 
 
