@@ -158,3 +158,14 @@ def test_uniform_steady_state_roots():
     assert stepper.uniform_steady_R(-1.0, -1.0, None, 0.01, "cubic") is None
     R = stepper.uniform_steady_R(-0.1, 1.0, -50.0, 0.01, "quintic")  # subcritical: bistable
     assert -0.1 + R - 0.5 * R**2 == pytest.approx(0.0, abs=1e-12) and R > 1.0
+
+
+def test_bound_over_wiggly_d1_d2_equals_brute_force_over_all_sampled_times():
+    wig = CallableD12(lambda t: (0.3 + 0.2 * math.sin(7 * t), 0.25 * math.cos(5 * t)))
+    rep = stability((24, 24), 2 / 24, 1e-3, 3.0, "cubic", 2, 0.0, 0.1, -1.0, None, 0.01, wig)
+    taus = np.unique(np.concatenate([np.arange(2001) * 1e-3, (np.arange(2000) + 0.5) * 1e-3, np.linspace(0, 3, 2001)]))
+    taus = taus[taus <= 3.0 + 1e-12]
+    d1s, d2s = wig.values(taus)
+    brute = stepper._diffusion_min(24, 24, 2 / 24, 0.1, d1s, d2s).min()  # every sampled time
+    assert rep.lambda_min == pytest.approx(brute, rel=1e-12)
+    assert not rep.well_posed  # D2^2 > 4 D1 D at some times: flagged
