@@ -37,7 +37,16 @@ def _title(summary: dict, what: str) -> str:
         t += f", gamma_bar = {c['gamma_bar']:.4g}, eps = {c['eps']:g}"
     if summary.get("status") == "blown-up":
         t += "  [BLOWN UP]"
+    if c.get("forced_past") or summary.get("stability", {}).get("forced"):
+        t += "  [--force]"
     return t
+
+
+def _scale(ax, profiles: list[np.ndarray]) -> None:
+    """Log scale when the curves span more than two decades (decaying runs), linear otherwise."""
+    peaks = [float(p.max()) for p in profiles if p.size]
+    if peaks and min(peaks) > 0 and max(peaks) / min(peaks) > 100:
+        ax.set_yscale("log")
 
 
 def _profile(A: np.ndarray) -> np.ndarray:
@@ -70,6 +79,7 @@ def make_all(run_dir: Path) -> list[Path]:
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    _scale(ax, [_profile(d["A"]) for d in data])
     for i, (d, e) in enumerate(zip(data, req, strict=True)):
         ax.plot(d["zeta"], _profile(d["A"]), marker=MARKERS[i % len(MARKERS)], mfc="none", ms=4, lw=0.8,
                 label=f"tau = {e['tau']:.4g}")  # fmt: skip
