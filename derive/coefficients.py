@@ -15,13 +15,18 @@ from functools import cache
 import mpmath
 import sympy as sp
 
-from . import linear
+from . import linear, multiscale
 from .hydrodynamics import theta0
 
 DPS = 30
+EPS_PAIR = (mpmath.mpf("1e-3"), mpmath.mpf("1e-4"))
+"""beta-bar, gamma-bar are c3/eps^2, c5/eps^2 at these eps, extrapolated to eps -> 0 (error O(eps^2))."""
+GAP_FACTOR = 3
+"""gap_ok: every slaved slow mode decays at least GAP_FACTOR times faster than |sigma_c|."""
 N_MODES = 8
 NU_TABLE = [sp.Rational(50 + 5 * i, 1000) for i in range(81)]  # 0.050 ... 0.450
 CROSSING_RANGE = (0.05, 0.6)
+SIGN_SURVEY = tuple(sp.Rational(n, 100) for n in (10, 20, 26, 30, 40, 50))
 THETA_SURVEY = (sp.Rational(1, 10), sp.Rational(1, 2), sp.Integer(1), sp.Integer(2), sp.Integer(10))
 
 
@@ -64,8 +69,66 @@ def row(nu_value: sp.Rational, theta_value: sp.Expr = sp.S.One) -> dict[str, obj
             "sigma_c": _f(mpmath.re(s(x, th, qc))),
             "dsigma_dq": _f(mpmath.re(ds(x, th, qc))),
             "D": _f(-mpmath.re(d2s(x, th, qc)) / 2),
-            "beta_bar": None,
-            "gamma_bar": None,
+            **nonlinear(nu_value, theta_value),
+        }
+
+
+def landau(nu_value: object, theta_value: object, eps_value: mpmath.mpf) -> multiscale.Expansion:
+    """The amplitude expansion of the q = pi layering mode at finite eps (30 digits)."""
+    system = multiscale.granular_system(sp.nsimplify(nu_value), theta_value, eps_value)
+    return multiscale.amplitude_expansion(system, eps_value * mpmath.pi * _mode(nu_value, theta_value))
+
+
+def _mode(nu_value: object, theta_value: object) -> int:
+    with mpmath.workdps(DPS):
+        return most_unstable_mode(mpmath.mpf(sp.N(nu_value, DPS)), mpmath.mpf(sp.N(theta_value, DPS)))
+
+
+def _slaved_slow_rates(ex: multiscale.Expansion, eps_value: mpmath.mpf) -> dict[str, float]:
+    """Real parts (units of tau) of the slow modes the expansion slaves: the largest per harmonic.
+
+    h = 0: the non-zero rates of L(0) (the conserved mean density, momentum and shear mode are
+    excluded); h = 1: the second slow branch; h >= 2: the two slow branches of L(h k).
+    """
+    out = {}
+    for key, ev in sorted(ex.slaved_rates.items()):
+        h = int(key.split("=")[1])
+        if h == 0:
+            slow = [z for z in ev if abs(z) > eps_value**3]
+        else:
+            slow = sorted(ev, key=abs)[:2]
+        if h == 1:
+            slow = [min(slow, key=lambda z: mpmath.re(z))]
+        out[key] = max(_f(mpmath.re(z) / eps_value**2) for z in slow)
+    return out
+
+
+@cache
+def nonlinear(nu_value: object, theta_value: object) -> dict[str, object]:
+    """beta_bar, gamma_bar (eps -> 0), their eps-error estimate, and the spectral-gap test."""
+    vals = []
+    with mpmath.workdps(DPS):
+        for eps_value in EPS_PAIR:
+            ex = landau(nu_value, theta_value, eps_value)
+            vals.append((ex.c[1] / eps_value**2, ex.c[2] / eps_value**2, ex))
+        ratio = (EPS_PAIR[0] / EPS_PAIR[1]) ** 2
+        beta = [mpmath.re(v[0]) for v in vals]
+        gamma = [mpmath.re(v[1]) for v in vals]
+        b0 = beta[1] + (beta[1] - beta[0]) / (ratio - 1)
+        g0 = gamma[1] + (gamma[1] - gamma[0]) / (ratio - 1)
+        ex = vals[1][2]
+        sigma_c = mpmath.re(ex.lam) / EPS_PAIR[1] ** 2
+        rates = _slaved_slow_rates(ex, EPS_PAIR[1])
+        slowest = max(rates, key=lambda k: rates[k])
+        gap = rates[slowest] / float(sigma_c) if sigma_c < 0 else -rates[slowest] / float(sigma_c)
+        return {
+            "beta_bar": _f(b0),
+            "gamma_bar": _f(g0),
+            "beta_bar_eps_error": _f(abs(b0 - beta[1])),
+            "gamma_bar_eps_error": _f(abs(g0 - gamma[1])),
+            "slaved_slow_rates": rates,
+            "gap_ratio": _f(mpmath.mpf(gap)),
+            "gap_ok": bool(gap >= GAP_FACTOR and rates[slowest] < 0),
         }
 
 
@@ -107,12 +170,20 @@ def crossings(theta_value: sp.Expr = sp.S.One) -> dict[str, object]:
     def long_wave(x: mpmath.mpf) -> mpmath.mpf:
         return mpmath.re(d2s(x, th, mpmath.mpf("1e-12")))
 
+    def coefficient(name: str) -> Callable[[mpmath.mpf], mpmath.mpf]:
+        return lambda x: mpmath.mpf(nonlinear(_rational(x), theta_value)[name])
+
     return {
         "sigma_c": _sign_changes(sigma_c, *CROSSING_RANGE),
         "long_wave_sigma2": _sign_changes(long_wave, *CROSSING_RANGE),
-        "beta_bar": None,
-        "gamma_bar": None,
+        "beta_bar": _sign_changes(coefficient("beta_bar"), *CROSSING_RANGE),
+        "gamma_bar": _sign_changes(coefficient("gamma_bar"), *CROSSING_RANGE),
     }
+
+
+def _rational(x: mpmath.mpf) -> sp.Rational:
+    """Grid points of the scan as exact rationals (so the scan shares the table's cache)."""
+    return sp.nsimplify(mpmath.nstr(x, 20), rational=True)
 
 
 def conventions() -> dict[str, str]:
@@ -126,7 +197,12 @@ def conventions() -> dict[str, str]:
         "D": "-sigma''(q_c)/2; dsigma_dq = sigma'(q_c) is the first-derivative term Eq. (10) omits",
         "normalisation": "right kernel vectors R: shear mode (0,1,0,0), pressure-balanced mode "
         "(-p, 0, 0, theta0 p'); left vectors Lk dual, Lk R = 1",
-        "beta_bar, gamma_bar": "null: not derived yet (weakly nonlinear expansion pending)",
+        "beta_bar, gamma_bar": "coefficients of A|A|^2 and A|A|^4 in dA/dtau for A the density amplitude of the "
+        "q_c mode (r[0] = 1): lim eps->0 of c3/eps^2 and c5/eps^2 from the amplitude expansion (multiscale.py), "
+        "Richardson-extrapolated from eps = 1e-3, 1e-4; the paper's rescaled A-bar = A/eps^(1/2) would carry "
+        "eps*beta_bar and eps*gamma_bar",
+        "gap_ok": f"every slaved slow mode (slaved_slow_rates, units of tau) decays >= {GAP_FACTOR} x faster "
+        "than |sigma_c| (gap_ratio = slowest slaved rate / sigma_c)",
         "precision": "evaluated with mpmath at 30 digits, stored rounded to 15 significant digits",
     }
 
@@ -166,7 +242,14 @@ def linear_survey() -> dict[str, object]:
                 "max_sigma_q_pi": _f(best[0]),
                 "at_nu0": best[1],
                 "unstable_box_modes": bool(best[0] > 0),
-                "long_wave_crossings": crossings(th)["long_wave_sigma2"],
+                "long_wave_crossings": _sign_changes(
+                    lambda x, thm=thm: mpmath.re(_slow_rate_functions()[2](x, thm, mpmath.mpf("1e-12"))),
+                    *CROSSING_RANGE,
+                ),
+                "nonlinear_signs": {
+                    str(float(v)): {k: nonlinear(v, th)[k] for k in ("beta_bar", "gamma_bar", "gap_ok")}
+                    for v in SIGN_SURVEY
+                },
                 "critical_box_eps_L": boxes,
             }
         )

@@ -8,6 +8,7 @@ common-subexpression elimination, into functions of floats.
 from __future__ import annotations
 
 import hashlib
+import json
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -60,19 +61,45 @@ def function_source(
 
 DERIVE = Path(__file__).resolve().parent
 
+MODEL_INPUTS = ("transport.py", "hydrodynamics.py", "homogeneous.py", "linear.py", "emit.py", "numeric_model.py")
+"""The derive/ sources generated/model.py depends on."""
+COEFFICIENT_INPUTS = (*MODEL_INPUTS, "coefficients.py", "multiscale.py")
+"""... generated/coefficients.json and linear_survey.json."""
+HYBRID_INPUTS = (*COEFFICIENT_INPUTS, "hybrid.py")
+"""... generated/hybrid.json."""
+REPORT_INPUTS = (*HYBRID_INPUTS, "report.py")
+"""... generated/derivation.md and coefficients.svg."""
 
-def inputs_digest() -> str:
-    """sha256 over the sources of derive/ (sorted by name): the fingerprint of every generated file."""
+
+def inputs_digest(inputs: Sequence[str] | None = None) -> str:
+    """sha256 over derive/ sources (all of them, sorted by name, or the named ones): a file's fingerprint."""
+    paths = sorted(DERIVE.glob("*.py")) if inputs is None else [DERIVE / name for name in sorted(inputs)]
     h = hashlib.sha256()
-    for path in sorted(DERIVE.glob("*.py")):
+    for path in paths:
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 
-def header(generator: str, comment: str = "#") -> str:
+def inputs_label(inputs: Sequence[str] | None = None) -> str:
+    """How a stamp names its inputs: 'derive/*.py' or the sorted list of derive/ files."""
+    return "derive/*.py" if inputs is None else " ".join(f"derive/{n}" for n in sorted(inputs))
+
+
+def header(generator: str, comment: str = "#", inputs: Sequence[str] | None = None) -> str:
     """The stamp every generated file carries: what made it, from which inputs, SymPy version."""
     return (
         f"{comment} GENERATED FILE - do not edit. Written by {generator} (run `make derive`).\n"
-        f"{comment} Inputs: derive/*.py, sha256 {inputs_digest()}\n"
+        f"{comment} Inputs: {inputs_label(inputs)}, sha256 {inputs_digest(inputs)}\n"
         f"{comment} SymPy {sp.__version__}\n"
     )
+
+
+def write_json(path: Path, data: dict, inputs: tuple[str, ...] = COEFFICIENT_INPUTS) -> None:
+    """Deterministic JSON (sorted keys, floats rounded by the producer) with a provenance block."""
+    stamp = {
+        "generator": "shearband.derive.pipeline (make derive)",
+        "inputs": inputs_label(inputs),
+        "inputs_sha256": inputs_digest(inputs),
+        "sympy": sp.__version__,
+    }
+    path.write_text(json.dumps({**data, "provenance": stamp}, indent=1, sort_keys=True) + "\n")

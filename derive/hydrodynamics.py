@@ -29,7 +29,7 @@ MAX_DERIVATIVE = 2
 eps, Delta = sp.symbols("epsilon Delta", positive=True)
 nu0, theta0 = sp.symbols("nu_0 theta_0", positive=True)
 
-TRANSPORT = {name: sp.Function(name if name != "lambda" else "lambda_") for name in transport.NAMES}
+TRANSPORT = {name: sp.Function(name) for name in transport.NAMES}
 """Abstract transport functions of nu (Table 1, Eq. (7)), keyed like :data:`transport.NAMES`."""
 
 

@@ -5,88 +5,22 @@ Stages, in order, each a function of the one before:
   2. hydrodynamics  Eqs. (1)-(6) in jet symbols              (hydrodynamics.py)
   3. homogeneous    phi_0 and its energy balance             (homogeneous.py)
   4. linear         L(k, eps), long-wave orders, slow modes  (linear.py)
-  5. coefficients   q_c, sigma_c, D-bar over nu_0            (coefficients.py)
-  6. emit           generated/model.py, generated/*.json     (emit.py)
+  5. multiscale     the amplitude expansion, c3 and c5       (multiscale.py)
+  6. coefficients   q_c, sigma_c, D-bar, beta-bar, gamma-bar (coefficients.py)
+  7. emit           generated/model.py (numeric_model.py), generated/*.json (emit.py)
+  8. hybrid         D-bar_1(tau), D-bar_2(tau) of Eq. (16)    (hybrid.py)
+  9. report         generated/derivation.md, coefficients.svg (report.py)
 """
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
 
-import sympy as sp
-
-from . import coefficients, emit, linear, transport
-from . import hydrodynamics as hd
+from . import coefficients, emit, hybrid, numeric_model, report
 
 GENERATED = Path(__file__).resolve().parent.parent / "generated"
-
-
-def model_module() -> str:
-    """Source of generated/model.py: the numeric functions the solver evaluates."""
-    x, r = sp.symbols("nu e", positive=True)
-    t1 = transport.table1(x, r)
-    funcs = [
-        emit.function_source(
-            "table1", [x, r], [(k, t1[k]) for k in transport.NAMES], "Table 1 and Eq. (7) at (nu, e)."
-        )
-    ]
-    tv = hd.transport_values(x, r, order=1)
-    L = linear.operator().subs(tv).subs({hd.nu0: x, hd.Delta: 1 - r**2})
-    kx, ky = linear.k_x, linear.k_y
-    funcs.append(
-        emit.function_source(
-            "operator",
-            [x, r, hd.theta0, hd.eps, kx, ky],
-            [(f"L{i}{j}", L[i, j]) for i in range(4) for j in range(4)],
-            "L(k, eps) on (nu, u, w, theta), units of t, sheared frame, wavevector (kx, ky)."
-            " theta0 must be the steady temperature of (nu, e, eps).",
-            returns="matrix",
-            shape=(4, 4),
-        )
-    )
-    th, q = hd.theta0, linear.q_zeta
-    lo = linear.leading_order_values(x, th)
-    M = linear.reduced_matrix_layering().subs(lo)
-    funcs.append(
-        emit.function_source(
-            "reduced_layering",
-            [x, th, q],
-            [(f"M{i}{j}", M[i, j]) for i in range(2) for j in range(2)],
-            "M(q_zeta): slow 2x2 dynamics of layering modes at O(eps^2), units of tau, e -> 1.",
-            returns="matrix",
-            shape=(2, 2),
-        )
-    )
-    sig = linear.slow_growth_rate().subs(lo)
-    funcs.append(
-        emit.function_source(
-            "slow_rate",
-            [x, th, q],
-            [("sigma", sig), ("dsigma", sp.diff(sig, q)), ("d2sigma", sp.diff(sig, q, 2))],
-            "sigma(q_zeta) of the top slow layering branch (units of tau) and its q-derivatives.",
-        )
-    )
-    _, _, rate = linear.neutral_oblique()
-    funcs.append(
-        emit.function_source(
-            "neutral_oblique_rate",
-            [x, th, linear.q_xi, q],
-            [("sigma", rate.subs(lo))],
-            "O(eps^2) rate (units of tau) of the one neutral mode of L1 when q_xi != 0.",
-        )
-    )
-    body = "from math import pi, sqrt  # noqa: F401\n\n\n" + "\n\n".join(funcs)
-    return emit.header("shearband.derive.pipeline") + '"""Numeric model of the linear theory."""\n\n' + body
-
-
-def write_json(path: Path, data: dict) -> None:
-    """Deterministic JSON (sorted keys, floats rounded by the producer) with a provenance block."""
-    stamp = {"generator": "shearband.derive.pipeline (make derive)", "inputs_sha256": emit.inputs_digest(),
-             "sympy": sp.__version__}
-    path.write_text(json.dumps({**data, "provenance": stamp}, indent=1, sort_keys=True) + "\n")
 
 
 def main(out: Path = GENERATED) -> None:
@@ -96,9 +30,18 @@ def main(out: Path = GENERATED) -> None:
     def stage(name: str) -> None:
         print(f"[derive] {name:<28s} {time.perf_counter() - t0:7.1f} s", file=sys.stderr)
 
-    (out / "model.py").write_text(model_module())
+    (out / "model.py").write_text(numeric_model.source())
     stage("generated/model.py")
-    write_json(out / "coefficients.json", coefficients.coefficients_document())
+    doc = coefficients.coefficients_document()
+    emit.write_json(out / "coefficients.json", doc)
     stage("generated/coefficients.json")
-    write_json(out / "linear_survey.json", coefficients.linear_survey())
+    q_c = {v: row["q_c"] for v, row in zip(coefficients.NU_TABLE, doc["table"], strict=True)}
+    emit.write_json(out / "hybrid.json", hybrid.hybrid_document(coefficients.NU_TABLE, q_c), emit.HYBRID_INPUTS)
+    stage("generated/hybrid.json")
+    emit.write_json(out / "linear_survey.json", coefficients.linear_survey())
     stage("generated/linear_survey.json")
+    report.write(out)
+    stage("generated/derivation.md")
+    from . import codegen  # the fused RK4 kernels of Eqs. (16)-(20)
+
+    stage(", ".join(f"generated/{p.name}" for p in codegen.write(out)))

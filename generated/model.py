@@ -1,5 +1,5 @@
-# GENERATED FILE - do not edit. Written by shearband.derive.pipeline (run `make derive`).
-# Inputs: derive/*.py, sha256 64ab32ddb37763ae962a997cc91434a3329633de5a158c54d28c0991e79d608e
+# GENERATED FILE - do not edit. Written by shearband.derive.numeric_model (run `make derive`).
+# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 8a80f1bf4145410434f698def355366ed09d2e676d2c44dafb3bbaa204425e27
 # SymPy 1.14.0
 """Numeric model of the linear theory."""
 

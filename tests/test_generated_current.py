@@ -1,23 +1,33 @@
 """generated/ is what the current derivation writes: fingerprints (fast) and byte-for-byte rebuilds."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
 
-from shearband.derive import coefficients, emit, pipeline
+from shearband.derive import coefficients, emit, numeric_model, pipeline
 
 GENERATED = Path(pipeline.GENERATED)
 
 
+def _declared(label: str) -> tuple[str, ...] | None:
+    """The inputs a stamp declares: None for all of derive/*.py, else the listed file names."""
+    if label == "derive/*.py":
+        return None
+    return tuple(name.removeprefix("derive/") for name in label.split())
+
+
 def test_every_generated_file_carries_the_fingerprint_of_the_current_derive_sources():
-    digest = emit.inputs_digest()
-    for path in sorted(GENERATED.glob("*.py")) + sorted(GENERATED.glob("*.pyx")):
-        if path.name == "__init__.py":
-            continue
-        assert f"sha256 {digest}" in path.read_text(), f"{path.name} is stale: run `make derive`"
+    stamped = [p for p in sorted(GENERATED.iterdir()) if p.suffix in (".py", ".pyx", ".md") and p.name != "__init__.py"]
+    assert stamped
+    for path in stamped:
+        match = re.search(r"Inputs: (.+?), sha256 ([0-9a-f]{64})", path.read_text())
+        assert match, f"{path.name} carries no generator stamp"
+        assert emit.inputs_digest(_declared(match[1])) == match[2], f"{path.name} is stale: run `make derive`"
     for path in sorted(GENERATED.glob("*.json")):
-        assert json.loads(path.read_text())["provenance"]["inputs_sha256"] == digest, f"{path.name} is stale"
+        stamp = json.loads(path.read_text())["provenance"]
+        assert emit.inputs_digest(_declared(stamp["inputs"])) == stamp["inputs_sha256"], f"{path.name} is stale"
 
 
 def test_fingerprint_changes_when_a_derive_source_changes(tmp_path, monkeypatch):
@@ -30,7 +40,7 @@ def test_fingerprint_changes_when_a_derive_source_changes(tmp_path, monkeypatch)
 
 
 def test_model_module_is_rebuilt_byte_for_byte():
-    assert pipeline.model_module() == (GENERATED / "model.py").read_text()
+    assert numeric_model.source() == (GENERATED / "model.py").read_text()
 
 
 @pytest.mark.parametrize("index", [0, 30, 42, 80])

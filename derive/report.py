@@ -1,0 +1,277 @@
+"""The derivation report for theorists: generated/derivation.md (+ coefficients.svg).
+
+Every formula is printed by SymPy's LaTeX printer from the objects the code uses; every number
+is read from generated/*.json or computed by the same functions that wrote them.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import mpmath
+import sympy as sp
+
+from . import coefficients, emit, homogeneous, hybrid, linear, multiscale
+from . import hydrodynamics as hd
+
+PAPER = {
+    "unstable_at": "homogeneous state linearly unstable at nu0 = 0.20 and 0.26 (most unstable mode layering)",
+    "beta_crossing": 0.245,
+    "gamma_crossing": 0.275,
+}
+
+
+def _tex(expr: sp.Basic) -> str:
+    return sp.latex(expr)
+
+
+def _eq(lhs: str, expr: sp.Basic) -> str:
+    return f"$$ {lhs} = {_tex(expr)} $$\n"
+
+
+def _matrix_entries(name: str, M: sp.Matrix) -> str:
+    lines = []
+    for i in range(M.rows):
+        for j in range(M.cols):
+            if M[i, j] != 0:
+                lines.append(_eq(f"{name}_{{{hd.FIELDS[i][:2]},{hd.FIELDS[j][:2]}}}", sp.factor(M[i, j])))
+    return "".join(lines)
+
+
+def figure_svg(table: list[dict], crossings: dict) -> str:
+    """sigma_c, D-bar, beta-bar, gamma-bar against nu0 with the paper's and our boundaries (SVG text)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams["svg.hashsalt"] = "shearband"
+    nu = [r["nu0"] for r in table]
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.5), sharex=True)
+    panels = [
+        ("sigma_c", r"$\sigma_c$ (units of $\tau$)", False),
+        ("D", r"$\bar D$", False),
+        ("beta_bar", r"$\bar\beta$", True),
+        ("gamma_bar", r"$\bar\gamma$", True),
+    ]
+    for ax, (key, label, log) in zip(axes.flat, panels, strict=True):
+        y = [r[key] for r in table]
+        ax.plot(nu, y, "k-", lw=1.5)
+        if log and all(v > 0 for v in y):
+            ax.set_yscale("log")
+        ax.axhline(0, color="0.6", lw=0.8) if not log else None
+        for x, style, lab in ((0.245, "--", "paper: beta-bar = 0"), (0.275, ":", "paper: gamma-bar = 0")):
+            ax.axvline(x, color="tab:red", ls=style, lw=1, label=lab)
+        for x in crossings.get("long_wave_sigma2", []):
+            ax.axvline(x, color="tab:blue", ls="-.", lw=1, label="derived: long-wave onset")
+        gap_bad = [r["nu0"] for r in table if not r.get("gap_ok", True)]
+        if gap_bad:
+            ax.axvspan(min(gap_bad), max(gap_bad), color="0.93", zorder=-1, label="gap_ok = false")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel(r"$\nu_0$")
+    axes[0, 0].legend(fontsize=7, loc="lower right")
+    fig.suptitle(r"Derived TDGL coefficients, $\theta_0 = 1$, box $\zeta\in[-1,1)$, $q_c=\pi$")
+    fig.tight_layout()
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "shearband.derive.report"})
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _scaling_table() -> str:
+    rows = ["| nu0 | eps | sigma (tau units) | c3/eps | c3/eps^2 | c5/eps^2 |", "|---|---|---|---|---|---|"]
+    for nu in (sp.Rational(1, 5), sp.Rational(13, 50)):
+        for eps in ("1e-2", "1e-3", "1e-4"):
+            with mpmath.workdps(coefficients.DPS):
+                e = mpmath.mpf(eps)
+                ex = coefficients.landau(nu, 1, e)
+                rows.append(
+                    f"| {float(nu)} | {eps} | {mpmath.nstr(mpmath.re(ex.lam) / e**2, 10)} | "
+                    f"{mpmath.nstr(mpmath.re(ex.c[1]) / e, 8)} | {mpmath.nstr(mpmath.re(ex.c[1]) / e**2, 10)} | "
+                    f"{mpmath.nstr(mpmath.re(ex.c[2]) / e**2, 10)} |"
+                )
+    return "\n".join(rows) + "\n"
+
+
+def _orders_table() -> str:
+    with mpmath.workdps(coefficients.DPS):
+        eps = mpmath.mpf("1e-3")
+        system = multiscale.granular_system(sp.Rational(1, 5), 1, eps)
+        ex = multiscale.amplitude_expansion(system, eps * mpmath.pi)
+        rows = ["| degree p = m+n | (m, n) | harmonic h = m-n | slaving operator | density component of phi_mn |",
+                "|---|---|---|---|---|"]
+        for (m, n), vec in sorted(ex.phi.items(), key=lambda kv: (sum(kv[0]), -kv[0][0])):
+            if m < n:
+                continue
+            op = "eigenvector r" if (m, n) == (1, 0) else f"L({m - n}k) - ({m} lambda + {n} conj lambda)"
+            if m - n == 1 and m + n > 1:
+                op += f"; solvability gives c{m + n}"
+            rows.append(f"| {m + n} | ({m}, {n}) | {m - n} | {op} | {mpmath.nstr(vec[0], 8)} |")
+        res = multiscale.residual(system, ex, 5)
+    note = f"Residual of Eqs. (1)-(3) on the truncated series, all terms of degree <= 5: {res:.1e}."
+    return "\n".join(rows) + f"\n\n{note}\n"
+
+
+def _hybrid_section(hyb: dict) -> list[str]:
+    f = hybrid.forms()
+    body = (hybrid.__doc__ or "").split("\n\n", 1)[1]
+    lines = [
+        "\n## 6. Hybrid approach: D-bar_1(tau), D-bar_2(tau) of Eq. (16)\n",
+        "```\n" + body.strip() + "\n```\n",
+        "Rate of the oblique neutral mode, $\\sigma_{NL}(q) = S_0 - D_T |q|^2$:\n",
+        _eq("S_0", f.S0),
+        _eq("D_T", f.D_T),
+        _eq("r^{NL}", f.r_NL),
+        "Projections ($l_1, l_2$: the left eigenvector of $M(q_c)$ for $\\sigma_c$, normalised so that "
+        "$l^L \\cdot r^L = 1$):\n",
+        _eq("\\bar D_1(0)", hybrid.symbolic_D("D1")),
+        _eq("\\bar D_2(0)", hybrid.symbolic_D("D2")),
+        "| nu0 | D1(0) | D2(0) | ln a(0.05) | ln a(0.70) | ln a(1.35) | (eps = 0.01) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in hyb["table"]:
+        if round(row["nu0"] * 1000) % 50 and row["nu0"] not in (0.26,):
+            continue
+        la = [float(hybrid.log_weight(t, 0.01, row, row["q_c"])) for t in (0.05, 0.7, 1.35)]
+        lines.append(
+            f"| {row['nu0']:.3f} | {row['D1_0']:.6g} | {row['D2_0']:.3g} | {la[0]:.4g} | {la[1]:.4g} | "
+            f"{la[2]:.4g} | |"
+        )
+    return lines
+
+
+def report(generated: Path) -> str:
+    """The Markdown text of generated/derivation.md."""
+    doc = json.loads((generated / "coefficients.json").read_text())
+    hyb = json.loads((generated / "hybrid.json").read_text())
+    survey = json.loads((generated / "linear_survey.json").read_text())
+    table, cross = doc["table"], doc["crossings"]
+    r_nu, r_u, r_w, r_th = hd.rhs()
+    c = hd.constitutive()
+    L1, L2, L3 = (m.subs(linear.q_xi, 0) for m in linear.long_wave_orders())
+    slow = linear.slow_subspace_layering()
+    M = linear.reduced_matrix_layering()
+    by_nu = {round(r["nu0"], 6): r for r in table}
+    out = [
+        emit.header("shearband.derive.report", comment="<!--", inputs=emit.REPORT_INPUTS).replace("\n", " -->\n"),
+        "# shearband: derivation report\n",
+        "Generated by `make derive`; formulas are printed by SymPy from the objects the code uses "
+        "(`derive/*.py`), numbers from `generated/coefficients.json` and `generated/linear_survey.json`. "
+        "Equation numbers are the paper's (see `../shared/README.md`).\n",
+        "## 1. Model: Eqs. (1)-(6), Table 1, Eq. (7)\n",
+        "Fields $\\phi = (\\nu, u, w, \\theta)$; subscripts are spatial derivatives (jet symbols); "
+        "$\\Delta \\equiv 1 - e^2$. Stress (4), heat flux (5), dissipation (6):\n",
+        _eq("P_{xx}", c.P[0, 0]), _eq("P_{xy}", c.P[0, 1]), _eq("P_{yy}", c.P[1, 1]),
+        _eq("q_x", c.q[0]), _eq("q_y", c.q[1]), _eq("\\chi", c.chi),
+        "Eqs. (1)-(3) solved for the time derivatives:\n",
+        _eq("\\partial_t \\nu", r_nu), _eq("\\partial_t u", r_u), _eq("\\partial_t w", r_w),
+        _eq("\\partial_t \\theta", r_th),
+        "## 2. Homogeneous shear state\n",
+        "At $\\phi_0 = (\\nu_0, \\epsilon y, 0, \\theta_0)$ Eqs. (1), (2) hold identically and (3) is the energy "
+        "balance ($f_n$ is the $n$-th $\\nu$-derivative of a Table 1 function at $\\nu_0$):\n",
+        _eq("-\\tfrac{\\nu_0}{2}\\,\\partial_t\\theta|_{\\phi_0}", homogeneous.energy_balance()),
+        _eq("1 - e^2", homogeneous.delta_of_theta0()),
+        f"Residual of Eqs. (1)-(3) at $\\phi_0$ with this balance: {homogeneous.residual()} (simplified).\n",
+        "## 3. Linear theory in the sheared frame\n",
+        "Modes $\\hat\\phi\\, e^{i\\mathbf{k}(t)\\cdot\\mathbf{r}}$, $\\mathbf{k}(t) = (k_x, k_y - \\epsilon t k_x)$; "
+        "long-wave scaling $\\mathbf{k} = \\epsilon\\mathbf{q}$, $\\tau = \\epsilon^2 t$, "
+        "$1-e^2 = \\bar\\Delta\\epsilon^2$ with",
+        _eq("\\bar\\Delta", linear.delta_bar_value()),
+        "Then $L(\\epsilon q, \\epsilon) = \\epsilon L_1 + \\epsilon^2 L_2 + \\epsilon^3 L_3$ exactly "
+        "(transport values at fixed $e$; they depend on $e(\\epsilon)$ only at relative $O(\\epsilon^2)$, "
+        "so $L_1, L_2$ are evaluated at $e = 1$). Layering modes ($q_\\xi = 0$), non-zero entries:\n",
+        "### L1 (acoustic terms and shear coupling)\n", _matrix_entries("L_1", L1),
+        "### L2 (viscosity, conduction, shear heating, dissipation)\n", _matrix_entries("L_2", L2),
+        "### L3\n", _matrix_entries("L_3", L3),
+        "### Slow subspace\n",
+        "The kernel of $L_1$ is two-dimensional: the shear mode and the pressure-balanced density-temperature "
+        "mode. Right vectors (columns) and the dual left vectors:\n",
+        _eq("R", slow.R), _eq("L_k", slow.Lk),
+        "The slow dynamics at $O(\\epsilon^2)$, units of $\\tau$, is $M(q) = L_k L_2 R$:\n",
+        _eq("M_{11}", M[0, 0]), _eq("M_{12}", M[0, 1]), _eq("M_{21}", M[1, 0]), _eq("M_{22}", M[1, 1]),
+        _eq("\\sigma(q)", linear.slow_growth_rate()),
+        "The exact slow eigenvalue of the 4x4 $L$ divided by $\\epsilon^2$ converges to $\\sigma(q)$ like "
+        "$\\epsilon^2$ for layering modes (reflection $x\\to -x$ maps $\\epsilon \\to -\\epsilon$) and like "
+        "$\\epsilon$ for oblique modes (tests/test_linear_asymptotics.py). The numerical linearisation of an "
+        "independent numpy implementation of Eqs. (1)-(6) agrees with $L$ to 1e-13 (tests/test_linear_operator.py).\n",
+        "### Box and critical mode\n",
+        "Reading of the paper's $d\\xi = L^*/100$: the grid spacing in units of $d$, i.e. the Lees-Edwards cell "
+        "$L = 2d/\\epsilon$ is $\\zeta \\in [-1, 1)$ in scaled units, admissible layering modes $q = n\\pi$. "
+        "$q_c$ is the admissible mode with the largest $\\sigma$; $\\bar D = -\\sigma''(q_c)/2$.\n",
+        "## 4. Weakly nonlinear expansion (layering modes)\n",
+        (multiscale.__doc__ or "").split("\n\n", 1)[1].replace("    ", "") + "\n",
+        "Orders collected at $\\nu_0 = 0.2$, $\\theta_0 = 1$, $\\epsilon = 10^{-3}$ ($r$ has unit density "
+        "component):\n",
+        _orders_table(),
+        "### The paper's scaling, tested\n",
+        "The paper writes $\\beta = \\epsilon\\bar\\beta$ with $\\bar A_1 = \\epsilon^{1/2}A_1$. If that held, "
+        "$c_3/\\epsilon$ would converge as $\\epsilon\\to 0$. It is $c_3/\\epsilon^2$ that converges: the cubic "
+        "coefficient of the density amplitude is $O(1)$ in units of $\\tau$. The table keys `beta_bar`, "
+        "`gamma_bar` are these limits; in the paper's rescaled variables the coefficients would be "
+        "$\\epsilon\\,$`beta_bar` and $\\epsilon\\,$`gamma_bar`, with the same signs.\n",
+        _scaling_table(),
+        "## 5. Coefficients over $\\nu_0$ ($\\theta_0 = 1$)\n",
+        "![coefficients](coefficients.svg)\n",
+        "| nu0 | q_c | sigma_c | D | dsigma/dq | beta_bar | gamma_bar | gap_ratio | gap_ok |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in table:
+        out.append(
+            f"| {r['nu0']:.3f} | {r['q_c']:.5f} | {r['sigma_c']:.6g} | {r['D']:.6g} | {r['dsigma_dq']:.6g} | "
+            f"{r['beta_bar']:.6g} | {r['gamma_bar']:.6g} | {r['gap_ratio']:.3g} | {r['gap_ok']} |"
+        )
+    s20, s26 = by_nu[0.2], by_nu[0.26]
+    lw = cross["long_wave_sigma2"]
+    out += [
+        "\nSign changes located by root finding on the derived expressions, $\\nu_0 \\in (0.05, 0.6)$: "
+        f"sigma_c: {cross['sigma_c'] or 'none'}; beta_bar: {cross['beta_bar'] or 'none'}; "
+        f"gamma_bar: {cross['gamma_bar'] or 'none'}; long-wave coefficient $\\sigma''(0)$: {lw}.\n",
+        "### Dependence on theta0\n",
+        "| theta0 | max sigma(pi) over nu0 | long-wave onset nu0 | eps*L_c at nu0 = 0.35, 0.4, 0.5, 0.6 | "
+        "signs of (beta_bar, gamma_bar) at 0.1, 0.2, 0.26, 0.3, 0.4, 0.5 |",
+        "|---|---|---|---|---|",
+    ]
+    for s in survey["survey"]:
+        boxes = ", ".join("-" if v is None else f"{v:.4g}" for v in s["critical_box_eps_L"].values())
+        signs = " ".join(
+            f"({'+' if v['beta_bar'] > 0 else '-'},{'+' if v['gamma_bar'] > 0 else '-'})"
+            for v in s["nonlinear_signs"].values()
+        )
+        out.append(f"| {s['theta0']} | {s['max_sigma_q_pi']:.4g} | {s['long_wave_crossings']} | {boxes} | {signs} |")
+    out += [
+        *_hybrid_section(hyb),
+        "\n## 7. The paper's statements against the derivation\n",
+        "| statement of the paper | paper | derived here |",
+        "|---|---|---|",
+        f"| homogeneous state unstable at nu0 = 0.20 | unstable | sigma_c = {s20['sigma_c']:.4g} < 0: stable |",
+        f"| homogeneous state unstable at nu0 = 0.26 | unstable | sigma_c = {s26['sigma_c']:.4g} < 0: stable |",
+        f"| unstable layering modes of the box exist | yes | none for nu0 in (0.05, 0.6), theta0 in 0.1 ... 10; "
+        f"long waves (q below q_max) are unstable only for nu0 > {lw[0] if lw else 'n/a'}, which needs a box "
+        "eps*L > eps*L_c (table above) |",
+        f"| beta-bar < 0 below nu0 = 0.245 (supercritical) | 0.245 | beta_bar > 0 at every nu0 "
+        f"(crossings: {cross['beta_bar'] or 'none'}); at 0.20: {s20['beta_bar']:.6g} |",
+        f"| gamma-bar < 0 for 0.245 < nu0 < 0.275 | 0.275 | gamma_bar > 0 at every nu0 "
+        f"(crossings: {cross['gamma_bar'] or 'none'}); at 0.26: {s26['gamma_bar']:.6g} |",
+        "| beta = eps beta-bar, A-bar = eps^(1/2) A_1 | scaling | refuted: c3 = O(eps^2), beta_bar finite as "
+        "the coefficient of the unscaled amplitude (section 4) |",
+        "| a single amplitude equation describes the band | implied | gap_ok is false at every nu0: the mean "
+        "temperature mode (h = 0) relaxes more slowly than the critical mode decays; a single TDGL is not a "
+        "valid reduction of Eqs. (1)-(3) in this box |",
+        "| shear band at zeta = 0 | Figs. 2, 3 | the TDGL with derived coefficients has sigma_c < 0, so A decays "
+        "to 0 from small data; see the solver's runs |",
+    ]
+    return "\n".join(out) + "\n"
+
+
+def write(generated: Path) -> list[Path]:
+    """Write derivation.md and coefficients.svg into ``generated``."""
+    doc = json.loads((generated / "coefficients.json").read_text())
+    svg = generated / "coefficients.svg"
+    svg.write_text(figure_svg(doc["table"], doc["crossings"]))
+    md = generated / "derivation.md"
+    md.write_text(report(generated))
+    return [md, svg]
