@@ -37,6 +37,7 @@ RK4 with four arrays A, U1, U2, ACC (no temporaries), stage times tau, tau + dta
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,11 +45,11 @@ import sympy as sp
 from sympy.codegen.rewriting import create_expand_pow_optimization
 from sympy.printing.c import C99CodePrinter
 
-from . import emit
-
 GENERATOR = "shearband.derive.codegen"
 OUTPUT = "tdgl_kernels.pyx"
 OUTPUT_AVX2 = "tdgl_kernels_avx2.pyx"
+INPUTS = ("codegen.py",)
+"""The derive/ files the kernels depend on (the stamp's declared inputs)."""
 
 # --- run-time parameters (passed to the kernels, never baked in) ------------------------------------
 sigma_c, D, D1, D2, beta_bar, gamma_bar, eps, h = sp.symbols("sigma_c D D1 D2 beta_bar gamma_bar eps h", real=True)
@@ -486,8 +487,25 @@ RHS = {{{rhs}}}
 
 
 def _header() -> str:
-    """The project's stamp (emit.header): generator, sha256 of the derive/ sources, SymPy version."""
-    return emit.header(GENERATOR)
+    """The project's stamp (the format of emit.header): generator, its inputs and their sha256, SymPy.
+
+    The only input is this file (equations, lowering, printer and templates all live here), hashed as
+    emit.inputs_digest hashes a declared list: sha256 over name, NUL, bytes, NUL.
+    """
+    return (
+        f"# GENERATED FILE - do not edit. Written by {GENERATOR} (run `make derive`).\n"
+        f"# Inputs: {' '.join('derive/' + n for n in INPUTS)}, sha256 {inputs_digest()}\n"
+        f"# SymPy {sp.__version__}\n"
+    )
+
+
+def inputs_digest() -> str:
+    """sha256 of this generator's inputs (this file), in the project's stamp convention."""
+    h = hashlib.sha256()
+    here = Path(__file__).resolve().parent
+    for name in sorted(INPUTS):
+        h.update(name.encode() + b"\0" + (here / name).read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 def kernel_source() -> str:
@@ -498,7 +516,7 @@ def kernel_source() -> str:
             variants=", ".join(VARIANTS),
             variants_tuple=repr(VARIANTS),
             sympy=sp.__version__,
-            digest=emit.inputs_digest(),
+            digest=inputs_digest(),
         ),
     ]
     for v in VARIANTS:

@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.codegen (run `make derive`).
-# Inputs: derive/*.py, sha256 1b496dfb448d1938df4a6b9b33980f024d66310526bb6f4bbcaaba9ba79d5642
+# Inputs: derive/codegen.py, sha256 a6e270248682c7858fa7a2f667a622b7328dc438f70092333971a101bc81fba2
 # SymPy 1.14.0
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 """Fused RK4-stage kernels of the hybrid TDGL equations (16)/(17) with the stencils of Eqs. (18)-(20).
@@ -20,7 +20,7 @@ cdef extern from *:
 
 VARIANTS = ('cubic2d', 'quintic2d', 'cubic1d', 'quintic1d')
 SYMPY_VERSION = "1.14.0"
-INPUT_DIGEST = "1b496dfb448d1938df4a6b9b33980f024d66310526bb6f4bbcaaba9ba79d5642"
+INPUT_DIGEST = "a6e270248682c7858fa7a2f667a622b7328dc438f70092333971a101bc81fba2"
 
 
 cdef inline void _row_rhs_cubic2d(sb_in Um, sb_in U0, sb_in Up, sb_out O0, Py_ssize_t nz, double beta_bar, double k0, double k1, double k2, double k3) noexcept nogil:
