@@ -124,14 +124,21 @@ def test_density_off_the_table_is_refused():
         resolve_coefficients(from_dict(doc(coefficients__source="derived", physics__nu0=0.2013)))
 
 
-def test_derived_d1_d2_without_the_hybrid_tables_is_refused_clearly():
-    if coefficients.HYBRID_JSON.exists():
-        pytest.skip("hybrid coefficients exist")
+def test_derived_d1_d2_without_the_hybrid_tables_is_refused_clearly(tmp_path, monkeypatch):
+    monkeypatch.setattr(coefficients, "HYBRID_JSON", tmp_path / "hybrid.json")  # as before the derivation
     s = from_dict(doc(coefficients__D1="derived", coefficients__D2="derived"))
-    try:
+    with pytest.raises(SceneError, match="D1/D2 = 'derived' needs the hybrid-approach coefficients"):
         resolve_coefficients(s)
-    except SceneError as exc:
-        assert "D1/D2 = 'derived'" in str(exc)
+
+
+def test_derived_d1_d2_from_the_hybrid_json_closed_form(tmp_path, monkeypatch):
+    row = {"nu0": 0.2, "theta0": 1.0, "q_c": 3.14159265358979, "S0": 0.3, "D_T": 2.3, "D1_0": 0.1, "D2_0": 0.0}
+    path = tmp_path / "hybrid.json"
+    path.write_text(json.dumps({"q_xi": 3.141592653589793, "table": [{**row, "sigma_c": -9.4}]}))
+    monkeypatch.setattr(coefficients, "HYBRID_JSON", path)
+    c = resolve_coefficients(from_dict(doc(coefficients__D1="derived", coefficients__D2="derived")))
+    assert c.d12(0.0) == (0.1, 0.0) and c.d12(1.35)[0] < 1e-30
+    assert c.as_dict()["D1_D2"]["kind"] == "derived"
 
 
 def test_d12_hook_replaces_the_scene_values():
