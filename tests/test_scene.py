@@ -294,3 +294,15 @@ def test_one_dimensional_scene_runs(tmp_path):
     summary = runner.run_scene(s, out=tmp_path / "d1", figures=True)
     assert summary["kernel"]["variant"] == "quintic1d" and summary["scene"]["grid"]["shape"] == [1, 16]
     assert (tmp_path / "d1" / "fig1_maps.png").exists()
+
+
+def test_progress_line_only_when_enabled(capsys):
+    quiet = runner.Progress(1.0)  # stderr is not a terminal under pytest
+    quiet.update(0.5)
+    quiet.close()
+    assert capsys.readouterr().err == ""
+    loud = runner.Progress(1.0, enabled=True, delay=0.0)
+    loud.update(0.5)
+    loud.close()
+    err = capsys.readouterr().err
+    assert "tau" in err and err.endswith("\n")
