@@ -36,7 +36,7 @@ class Progress:
 
     def __init__(self, total_tau: float, enabled: bool | None = None, delay: float = 2.0):
         self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.total, self.t0, self.delay, self.last, self.shown = total_tau, time.perf_counter(), delay, 0.0, False
+        self.total, self.t0, self.delay, self.last, self.shown = total_tau, time.perf_counter(), delay, -1.0, False
 
     def update(self, tau: float, note: str = "") -> None:
         if not self.enabled:
