@@ -90,8 +90,8 @@ class CallableD12(D12Provider):
     def __call__(self, tau):
         if np.ndim(tau) == 0:
             return self.fn(float(tau))
-        flat = np.asarray(tau, float).ravel()
-        out = np.array([self.fn(float(t)) for t in flat], dtype=float).reshape(flat.size, 2)
+        times, inverse = np.unique(np.asarray(tau, float), return_inverse=True)  # stages 2 and 3 share a time
+        out = np.array([self.fn(float(t)) for t in times], dtype=float).reshape(times.size, 2)[np.ravel(inverse)]
         shape = np.shape(tau)
         return out[:, 0].reshape(shape), out[:, 1].reshape(shape)
 
