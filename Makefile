@@ -18,6 +18,9 @@ setup: $(STAMP)
 
 run: setup
 	$(BIN)/shearband linear-survey
+	$(BIN)/shearband run scenes/paper-supercritical.toml
+	$(BIN)/shearband run scenes/paper-subcritical.toml
+	@echo "Figures and summaries: runs/paper-supercritical/ and runs/paper-subcritical/ (derivation: generated/derivation.md)"
 
 test: setup
 	$(BIN)/python -m pytest -q

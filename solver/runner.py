@@ -82,6 +82,8 @@ def paper_notes(scene: Scene, c: Coefficients) -> list[str]:
             f"derived gamma_bar = {g:.6g} > 0 at nu0 = {scene.nu0:g}; the paper states beta_bar > 0 and gamma_bar < 0"
             " (subcritical, Eq. (17) converges) for 0.245 < nu0 < 0.275."
         )
+    if c.convergence:
+        notes.append(c.convergence)
     for f in c.forced:
         notes.append(f"run with --force past: {f}")
     if any(k == "override" for k in c.sources.values()):

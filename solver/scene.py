@@ -299,6 +299,7 @@ class Coefficients:
     d12: coef.D12Provider
     sources: Mapping[str, str]
     forced: tuple[str, ...] = ()  # refusals overridden by --force
+    convergence: str = ""  # why a run that could diverge is allowed (sigma_c < 0, small initial data)
 
     def as_dict(self) -> dict:
         return {
@@ -310,7 +311,36 @@ class Coefficients:
             "D1_D2": self.d12.describe(),
             "sources": dict(self.sources),
             "forced_past": list(self.forced),
+            "convergence": self.convergence,
         }
+
+
+def unstable_branch(sigma_c: float, beta_bar: float, gamma_eff: float) -> float | None:
+    """|A| of the smallest uniform state sigma_c + beta_bar |A|^2 + gamma_eff |A|^4 = 0, if any (|A|^2 > 0)."""
+    if gamma_eff == 0:
+        s = -sigma_c / beta_bar if beta_bar != 0 else -1.0
+        return math.sqrt(s) if s > 0 else None
+    disc = beta_bar**2 - 4 * gamma_eff * sigma_c
+    if disc < 0:
+        return None
+    roots = [(-beta_bar + sg * math.sqrt(disc)) / (2 * gamma_eff) for sg in (1, -1)]
+    pos = [r for r in roots if r > 0]
+    return math.sqrt(min(pos)) if pos else None
+
+
+def allowed_decay(
+    model: str, sigma_c: float, beta_bar: float, gamma_bar: float | None, eps: float, amplitude: float
+) -> str:
+    """Why a divergent-looking equation still converges from this data: sigma_c < 0 (A = 0 is stable) and
+    max|A(0)| <= amplitude is below half the unstable uniform branch. Empty string if that does not hold."""
+    g = eps * (gamma_bar or 0.0) if model == "quintic" else 0.0
+    branch = unstable_branch(sigma_c, beta_bar, g)
+    if sigma_c >= 0 or branch is None or amplitude > branch / 2:
+        return ""
+    return (
+        f"sigma_c = {sigma_c:.6g} < 0 and max|A(0)| <= {amplitude:g} is below half the unstable uniform branch"
+        f" |A| = {branch:.6g}: the run converges to A = 0 although the {model} equation diverges above it"
+    )
 
 
 def check_convergence(model: str, sigma_c: float, beta_bar: float, gamma_bar: float | None, eps: float) -> None:
@@ -362,25 +392,38 @@ def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None, forc
             out[k] = float(vals[k])
             sources[k] = "scene" if f"coefficients.{k}" not in scene.overrides else "override"
         elif row.get(k) is not None:
-            out[k] = float(row[k])
+            # The table holds the coefficients of the density amplitude A (units of tau); Eqs. (16)-(17) are
+            # written for the paper's rescaled amplitude A / eps^(1/2), whose cubic and quintic coefficients
+            # are eps * beta_bar and eps * gamma_bar (see generated/coefficients.json "conventions").
+            scale = scene.eps if k in ("beta_bar", "gamma_bar") else 1.0
+            out[k] = scale * float(row[k])
             sources[k] = f"generated/coefficients.json (nu0 = {row['nu0']:g}, theta0 = {row.get('theta0', 1.0):g})"
+            if scale != 1.0:
+                sources[k] += f" times eps = {scene.eps:g} (amplitude A/eps^(1/2) of Eqs. (16)-(17))"
         else:
             raise SceneError(
                 f"{k} at nu0 = {scene.nu0:g} is null in generated/coefficients.json (not derived yet):"
                 f" set it, e.g. --set coefficients.{k}=VALUE, or wait for the derivation"
             )
     if scene.model == "cubic":
-        g = vals.get("gamma_bar", row.get("gamma_bar"))
+        g = vals.get("gamma_bar")
+        if g is None and row.get("gamma_bar") is not None:
+            g = scene.eps * float(row["gamma_bar"])
         out["gamma_bar"] = None if g is None else float(g)
     if out["D"] < 0:
         raise SceneError(f"D = {out['D']:g} < 0: backward diffusion, Eq. (16) is ill-posed")
     forced: list[str] = []
+    convergence = ""
     try:
         check_convergence(scene.model, out["sigma_c"], out["beta_bar"], out["gamma_bar"], scene.eps)
     except SceneError as exc:
-        if not force:
+        convergence = allowed_decay(
+            scene.model, out["sigma_c"], out["beta_bar"], out["gamma_bar"], scene.eps, scene.initial.amplitude
+        )
+        if not convergence and not force:
             raise SceneError(f"{exc} (--force runs it anyway)") from None
-        forced.append(str(exc))
+        if not convergence:
+            forced.append(str(exc))
     if d12 is None:
         d1, d2 = vals.get("D1", "derived"), vals.get("D2", "derived")
         if scene.dim == 1 and "D1" not in vals and "D2" not in vals:
@@ -407,6 +450,7 @@ def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None, forc
         d12=d12,
         sources=sources,
         forced=tuple(forced),
+        convergence=convergence,
     )
 
 

@@ -265,11 +265,32 @@ def test_closed_form_hybrid_d1_d2_start_at_d1_0_and_decay():
 
 
 def test_force_runs_past_the_convergence_refusal_and_records_it(tmp_path):
-    s = from_dict(doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0, time__snapshots=[]))
+    s = from_dict(doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0, time__snapshots=[],
+                      initial__amplitude=1.0, time__tau_end=0.05))  # fmt: skip
     with pytest.raises(SceneError, match="--force runs it anyway"):
         resolve_coefficients(s)
     summary = runner.run_scene(s, out=tmp_path / "f", force=True, figures=False)
     assert summary["coefficients"]["forced_past"] and any("--force" in n for n in summary["notes"])
+
+
+def test_cubic_with_positive_beta_runs_when_data_lie_below_the_unstable_branch(tmp_path):
+    s = from_dict(doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0, time__snapshots=[],
+                      initial__kind="uniform", initial__amplitude=0.5, time__tau_end=40.0, time__dtau=1e-3))  # fmt: skip
+    c = resolve_coefficients(s)
+    assert not c.forced and "unstable uniform branch |A| = 1.41421" in c.convergence
+    summary = runner.run_scene(s, out=tmp_path / "d", figures=False)
+    assert summary["status"] == "steady" and summary["snapshots"][-1]["max_abs"] <= 1e-12
+    with pytest.raises(SceneError, match="does not converge"):
+        resolve_coefficients(from_dict(doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0,
+                                           initial__amplitude=0.8)))  # fmt: skip
+
+
+def test_derived_cubic_and_quintic_coefficients_enter_in_the_papers_rescaled_amplitude():
+    s = from_dict(doc(coefficients__source="derived", **{f"coefficients__{k}": None for k in EXPLICIT}))
+    row = coefficients.lookup_row(s.nu0, s.theta0)
+    c = resolve_coefficients(s)
+    assert c.beta_bar == pytest.approx(s.eps * row["beta_bar"], rel=1e-15)
+    assert c.gamma_bar == pytest.approx(s.eps * row["gamma_bar"], rel=1e-15)
 
 
 def test_steady_state_stop_from_uniform_data(tmp_path):
