@@ -274,8 +274,10 @@ def test_force_runs_past_the_convergence_refusal_and_records_it(tmp_path):
 
 
 def test_cubic_with_positive_beta_runs_when_data_lie_below_the_unstable_branch(tmp_path):
-    s = from_dict(doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0, time__snapshots=[],
-                      initial__kind="uniform", initial__amplitude=0.5, time__tau_end=40.0, time__dtau=1e-3))  # fmt: skip
+    s = from_dict(
+        doc(coefficients__beta_bar=0.5, coefficients__sigma_c=-1.0, time__snapshots=[], initial__kind="uniform",
+            initial__amplitude=0.5, time__tau_end=40.0, time__dtau=1e-3)  # fmt: skip
+    )
     c = resolve_coefficients(s)
     assert not c.forced and "unstable uniform branch |A| = 1.41421" in c.convergence
     summary = runner.run_scene(s, out=tmp_path / "d", figures=False)
