@@ -67,13 +67,19 @@ COEFFICIENT_INPUTS = (*MODEL_INPUTS, "coefficients.py", "multiscale.py")
 """... generated/coefficients.json and linear_survey.json."""
 HYBRID_INPUTS = (*COEFFICIENT_INPUTS, "hybrid.py")
 """... generated/hybrid.json."""
-REPORT_INPUTS = (*HYBRID_INPUTS, "report.py")
+DIRECT_INPUTS = (*COEFFICIENT_INPUTS, "direct_check.py", "solver/hydro1d.py")
+"""... generated/direct_check.json (the direct simulation is solver/hydro1d.py)."""
+REPORT_INPUTS = (*HYBRID_INPUTS, "direct_check.py", "solver/hydro1d.py", "report.py")
 """... generated/derivation.md and coefficients.svg."""
 
 
 def inputs_digest(inputs: Sequence[str] | None = None) -> str:
     """sha256 over derive/ sources (all of them, sorted by name, or the named ones): a file's fingerprint."""
-    paths = sorted(DERIVE.glob("*.py")) if inputs is None else [DERIVE / name for name in sorted(inputs)]
+    paths = (
+        sorted(DERIVE.glob("*.py"))
+        if inputs is None
+        else [(DERIVE.parent / name if "/" in name else DERIVE / name) for name in sorted(inputs)]
+    )
     h = hashlib.sha256()
     for path in paths:
         h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
@@ -82,7 +88,7 @@ def inputs_digest(inputs: Sequence[str] | None = None) -> str:
 
 def inputs_label(inputs: Sequence[str] | None = None) -> str:
     """How a stamp names its inputs: 'derive/*.py' or the sorted list of derive/ files."""
-    return "derive/*.py" if inputs is None else " ".join(f"derive/{n}" for n in sorted(inputs))
+    return "derive/*.py" if inputs is None else " ".join(n if "/" in n else f"derive/{n}" for n in sorted(inputs))
 
 
 def header(generator: str, comment: str = "#", inputs: Sequence[str] | None = None) -> str:

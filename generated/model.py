@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.numeric_model (run `make derive`).
-# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 8a80f1bf4145410434f698def355366ed09d2e676d2c44dafb3bbaa204425e27
+# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 3e37843f492bea80c149dd7a00204b87fcc1cb115213c6cfe717deb5cf403c6f
 # SymPy 1.14.0
 """Numeric model of the linear theory."""
 

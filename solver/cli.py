@@ -71,7 +71,7 @@ def _coefficients(args: argparse.Namespace) -> None:
     else:
         theta0 = 1.0 if args.theta0 is None else args.theta0
     row = linear_theory.coefficient_row(args.nu0, theta0)
-    row.update({"beta_bar": None, "gamma_bar": None})
+    row.update(linear_theory.nonlinear_coefficients(args.nu0, theta0))
     _emit(row, args.json)
 
 
@@ -121,6 +121,36 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     r.set_defaults(func=run)
 
 
+def _add_hydro1d(sub: argparse._SubParsersAction) -> None:
+    """`shearband hydro1d ...`: the direct simulation of the full 1D equations (solver/hydro1d.py)."""
+    from . import hydro1d
+
+    h = sub.add_parser("hydro1d", help="direct simulation of the full 1D (layering) hydrodynamics, Eqs. (1)-(6)")
+    hydro1d.add_hydro1d_arguments(h)
+
+    def run(args: argparse.Namespace) -> None:
+        status = hydro1d.main_hydro1d(args)
+        if status:
+            sys.exit(status)
+
+    h.set_defaults(func=run)
+
+
+def _add_bench(sub: argparse._SubParsersAction) -> None:
+    """`shearband bench [--quick] [--json] [--out DIR]` (solver/bench.py)."""
+
+    def bench(args: argparse.Namespace) -> None:
+        from . import bench as b
+
+        b.cli(args)
+
+    b = sub.add_parser("bench", help="speed, roofline, stability and work-precision of the solvers, side by side")
+    b.add_argument("--quick", action="store_true", help="n = 100 only, under 30 s; prints, writes nothing")
+    b.add_argument("--json", action="store_true", help="print the results as JSON")
+    b.add_argument("--out", default="bench", help="output directory of the full run (default bench/)")
+    b.set_defaults(func=bench)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command."""
     p = _Parser(prog="shearband", description=__doc__.splitlines()[0])
@@ -155,6 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_linear_survey)
     _add_run(sub)
+    _add_hydro1d(sub)
+    _add_bench(sub)
     return p
 
 

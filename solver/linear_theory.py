@@ -6,7 +6,9 @@ evaluated in floats from the generated functions, for any (nu0, theta0).
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -55,3 +57,41 @@ def coefficient_row(nu0: float, theta0: float = 1.0) -> dict[str, float]:
         "dsigma_dq": float(np.real(s["dsigma"])),
         "D": float(-np.real(s["d2sigma"]) / 2),
     }
+
+
+COEFFICIENTS_JSON = Path(__file__).resolve().parent.parent / "generated" / "coefficients.json"
+
+
+def nonlinear_coefficients(nu0: float, theta0: float = 1.0) -> dict[str, object]:
+    """beta_bar, gamma_bar and gap_ok at nu0 from generated/coefficients.json (theta0 = 1 only).
+
+    The weakly nonlinear expansion runs at derivation time (30 digits, derive/multiscale.py). Between
+    table rows (every 0.005) the values are interpolated with a 4-point Lagrange cubic in nu0, and
+    `interpolation_error` is its difference from the 3-point quadratic through the nearest rows.
+    """
+    if abs(theta0 - 1.0) > 1e-12:
+        return {"beta_bar": None, "gamma_bar": None, "note": "beta_bar, gamma_bar are tabulated at theta0 = 1 only"}
+    rows = json.loads(COEFFICIENTS_JSON.read_text())["table"]
+    nus = np.array([r["nu0"] for r in rows])
+    exact = np.flatnonzero(np.abs(nus - nu0) < 1e-9)
+    if exact.size:
+        r = rows[int(exact[0])]
+        return {"beta_bar": r["beta_bar"], "gamma_bar": r["gamma_bar"], "gap_ok": r["gap_ok"]}
+    if not nus[0] <= nu0 <= nus[-1]:
+        return {
+            "beta_bar": None,
+            "gamma_bar": None,
+            "note": f"beta_bar, gamma_bar are tabulated for {nus[0]:g} <= nu0 <= {nus[-1]:g}",
+        }
+    i = int(np.clip(np.searchsorted(nus, nu0) - 2, 0, len(nus) - 4))
+    out: dict[str, object] = {}
+    for key in ("beta_bar", "gamma_bar"):
+        y = np.array([rows[j][key] for j in range(i, i + 4)])
+        x = nus[i : i + 4]
+        cubic = float(np.polyval(np.polyfit(x, y, 3), nu0))
+        near = np.argsort(np.abs(x - nu0))[:3]
+        quad = float(np.polyval(np.polyfit(x[near], y[near], 2), nu0))
+        out[key] = cubic
+        out[f"{key}_interpolation_error"] = abs(cubic - quad)
+    out["gap_ok"] = all(rows[j]["gap_ok"] for j in range(i, i + 4))
+    return out

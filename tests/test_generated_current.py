@@ -15,7 +15,7 @@ def _declared(label: str) -> tuple[str, ...] | None:
     """The inputs a stamp declares: None for all of derive/*.py, else the listed file names."""
     if label == "derive/*.py":
         return None
-    return tuple(name.removeprefix("derive/") for name in label.split())
+    return tuple(name.removeprefix("derive/") for name in label.split())  # other folders stay repo-relative
 
 
 def test_every_generated_file_carries_the_fingerprint_of_the_current_derive_sources():
