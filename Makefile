@@ -28,6 +28,10 @@ test: setup
 derive: setup
 	$(BIN)/python -m shearband.derive
 
+bench: setup
+	$(BIN)/python -c 'import pde' 2>/dev/null || $(BIN)/python -m pip install -q -e '.[test,bench]'
+	$(BIN)/shearband bench
+
 lint: setup
 	$(BIN)/ruff check derive solver tests
 

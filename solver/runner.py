@@ -10,6 +10,17 @@ until the steady-state test passes or tau_end (the cap) is reached:
 
 tested every check_every (in tau). A blow-up stops the run with a one-line message naming the step
 and tau; the snapshots written until then stay, and summary.json says status = blown-up.
+
+Model reduction (summary.json "model_reduction"): a 2D run switches, once and for good, to the 1D
+(zeta-only) kernel on the xi-mean of A when both hold, tested after every check_every:
+
+    (tau_end - tau) * sup_{[tau, tau_end]} (4 |D1| + |D2|) / h^2 <= switch_tol   (what D1, D2 can still do:
+        a bound on the change of any grid mode over the rest of the run, sampled as the stability bound is),
+    max_ij |A_ij - <A>_xi,j| <= switch_tol * max|A(0)|                           (xi-variation of A).
+
+Where the rest of the run contracts (sigma_c < 0, the paper scenes) the final profile then differs from
+the 2D run's by at most switch_tol * max|A(0)|. Snapshots after the switch hold the 1D row repeated
+along xi. switch_tol = None keeps the run 2D.
 """
 
 from __future__ import annotations
@@ -29,6 +40,7 @@ from .scene import Coefficients, Scene, resolve_coefficients
 from .stepper import BlowUp, StabilityError, Stepper, stability
 
 RUNS = Path("runs")
+SWITCH_TOL = 1e-6
 
 
 class Progress:
@@ -100,6 +112,7 @@ def run_scene(
     figures: bool = True,
     which: str | None = None,
     log: Callable[[str], None] | None = None,
+    switch_tol: float | None = SWITCH_TOL,
 ) -> dict:
     """Run a validated scene; returns the summary (also in out/summary.json).
 
@@ -189,6 +202,15 @@ def run_scene(
             "ratio": None,
         },
         "notes": paper_notes(scene, c),
+        "model_reduction": {
+            "criterion": "(tau_end - tau) sup (4|D1| + |D2|)/h^2 <= switch_tol and max|A - <A>_xi| <= switch_tol"
+            " max|A(0)|, tested every check_every",
+            "switch_tol": switch_tol,
+            "enabled": switch_tol is not None and scene.dim == 2,
+            "switched": False,
+            "tau": None,
+            "step": None,
+        },
     }
     w = output.RunWriter(out, summary)
     w.snapshot(st.A, 0.0, 0, "initial", meta)
@@ -202,6 +224,40 @@ def run_scene(
     summary["not_reached"] = [t for t in scene.snapshots if int(round(t / dt)) > end_step]
     check = max(1, int(round(scene.check_every / dt)))
     chunk = 2000
+    full_shape = st.A.shape
+    reduce = summary["model_reduction"]
+    if reduce["enabled"]:
+        chunk = check
+        a_scale = float(np.abs(st.A).max()) or 1.0
+        tail_tau, tail = _coupling_tail(c.d12, scene.h, scene.dtau, scene.tau_end)
+
+    def full(A: np.ndarray) -> np.ndarray:
+        return A if A.shape == full_shape else np.broadcast_to(A, full_shape)
+
+    def maybe_reduce() -> None:
+        if not reduce["enabled"] or st.dim == 1:
+            return
+        k = max(0, int(np.searchsorted(tail_tau, st.tau, side="right")) - 1)
+        coupling = float(tail[k]) * max(0.0, scene.tau_end - st.tau)
+        if coupling > switch_tol:
+            return
+        xi_var = float(np.abs(st.A - st.A.mean(axis=0, keepdims=True)).max())
+        if xi_var > switch_tol * a_scale:
+            return
+        st.reduce_to_1d()
+        reduce.update(
+            {
+                "switched": True,
+                "tau": st.tau,
+                "step": st.step,
+                "xi_variation": xi_var,
+                "xi_coupling_bound": coupling,
+                "a_scale": a_scale,
+                "variant_after": st.variant,
+                "wall_time_s_at_switch": wall,
+            }
+        )
+
     prog = Progress(scene.tau_end, progress)
     wall = 0.0
     status = "tau_end"
@@ -217,11 +273,12 @@ def run_scene(
                 wall += time.perf_counter() - t0
                 summary["steps"], summary["tau_final"], summary["wall_time_s"] = st.step, st.tau, wall
             prog.update(st.tau)
+            maybe_reduce()
 
     try:
         for k, t in targets:
             step_to(k)
-            w.snapshot(st.A, st.tau, st.step, "requested", meta, requested=t)
+            w.snapshot(full(st.A), st.tau, st.step, "requested", meta, requested=t)
         # on to the steady state
         while st.step < end_step:
             step_to(min(end_step, (st.step // check + 1) * check))
@@ -239,7 +296,7 @@ def run_scene(
         w.write_summary()
         raise
     prog.close()
-    w.snapshot(st.A, st.tau, st.step, "final", meta)
+    w.snapshot(full(st.A), st.tau, st.step, "final", meta)
     summary.update({"status": status, "finished": output.now()})
     summary["steps_per_second"] = st.step / wall if wall > 0 else math.inf
     summary["us_per_step"] = 1e6 * wall / st.step if st.step else None
@@ -252,6 +309,16 @@ def run_scene(
     if log:
         log(f"{scene.name}: {status} at tau = {st.tau:.6g} after {st.step} steps ({wall:.2f} s); outputs in {out}")
     return summary
+
+
+def _coupling_tail(d12: D12Provider, h: float, dtau: float, tau_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sample times and sup_{[tau_k, tau_end]} (4|D1| + |D2|) / h^2 at each (every stage time of the first
+    2000 steps and 2001 even samples, as the stability bound samples them)."""
+    dense = min(2000, max(1, int(math.ceil(tau_end / dtau))))
+    taus = np.unique(np.concatenate([np.arange(2 * dense + 1) * 0.5 * dtau, np.linspace(0.0, tau_end, 2001)]))
+    d1, d2 = d12.values(taus)
+    rate = (4 * np.abs(d1) + np.abs(d2)) / h**2
+    return taus, np.maximum.accumulate(rate[::-1])[::-1]
 
 
 __all__ = ["run_scene", "Progress", "StabilityError", "BlowUp"]

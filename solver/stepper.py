@@ -266,6 +266,20 @@ class Stepper:
         self._rhs(A, out, self.sigma_c, self.D, d1, d2, self.beta_bar, self.gamma_bar, self.eps, self.h)
         return out
 
+    def reduce_to_1d(self) -> None:
+        """Continue as the 1D (zeta-only) equation on the xi-mean of A, shape (1, n_zeta); irreversible.
+
+        Exact when D1 = D2 = 0 and A does not depend on xi (the 2D kernel then advances every row as the
+        1D equation); the runner decides when both hold to its tolerance (solver/runner.py)."""
+        if self.dim == 1:
+            return
+        self.A = np.ascontiguousarray(self.A.mean(axis=0, keepdims=True))
+        self._work = [np.zeros_like(self.A) for _ in range(3)]
+        self.dim = 1
+        self.variant = kernels.variant(self.variant[:-2], 1)
+        self._rk4 = self.module.RK4[self.variant]
+        self._rhs = self.module.RHS[self.variant]
+
     def steady_ratio(self) -> float:
         """max |dA/dtau| / max |A| (inf if A = 0 ... never: 0/0 gives nan -> handled by the caller)."""
         amax = float(np.abs(self.A).max())

@@ -1,0 +1,730 @@
+"""`shearband bench [--quick] [--json] [--out DIR]`: speed against accuracy, measured in one process.
+
+What it measures (all in one run, side by side, so that the ratios hold on a busy machine):
+
+1. Speed (`speed`): seconds per RK4 step of the generated Cython kernel (the AVX2 build where the CPU has
+   it; the headline variant quintic2d, Eq. (17), with time-dependent D1(tau), D2(tau)), of the package's
+   numpy reference of the same scheme (solver/reference.py) and of py-pde (optional: `pip install
+   'shearband[bench]'`; its own RK4 driver around a custom numba right-hand side that implements the same
+   stencils (18)-(20) and the same closed-form D1(tau), D2(tau), so nothing is approximated), at
+   n = 64, 100, 256, 512. Implementations run interleaved, repetition by repetition, and the minimum over
+   repetitions is reported (the least-disturbed one); every implementation is checked against the kernel
+   after the same steps from the same data (`max_rel_diff_vs_kernel`). Grid-point-stage updates per
+   second = 4 n^2 / (seconds per step).
+2. Roofline (`roofline`): flops and bytes per point per stage counted from the generated source
+   (generated/tdgl_kernels.pyx: the interior point loop of each stage function, parsed with `ast`:
+   every +, -, *, / on doubles is one flop, index arithmetic excluded; bytes = 16 B per complex grid
+   array read and per array written in the stage pass, the compulsory traffic, no write-allocate), the
+   machine's streaming bandwidth measured in the same run at the kernel's own footprint (4 complex n x n
+   arrays; the best of numpy's add, copy and scale, per-call overhead subtracted) and its flop rate (one-thread
+   dgemm). Fraction = achieved / min(peak flops, intensity x bandwidth).
+3. Stability (`stability`): the stepper's linear RK4 bound (solver/stepper.py `stability`, reused)
+   predicted over grid sizes for the paper's nu0 = 0.20 coefficients, and the bound observed by
+   bisection on dtau with the stepper's blow-up detection (see `observed_dtau_max`).
+4. Work-precision (`work_precision`, full run only): error at tau = 1.35 against a converged reference
+   against wall time, for the paper's scheme (kernel) at several dtau and n, the numpy reference, py-pde,
+   and the pseudo-spectral integrating-factor RK4 of solver/spectral.py; convergence orders.
+5. The 2D -> 1D switch of solver/runner.py on the paper scenes: time saved and error introduced.
+
+`--quick` measures only n = 100 (kernel and numpy; py-pde is skipped because numba compiles for
+10-20 s) and the paper-setting stability bound, prints the result and writes nothing. The full run
+writes bench/results.json, bench/report.md and the PNG charts bench/*.png. SHEARBAND_BENCH_TINY=1
+shrinks --quick further (n = 32, a few steps) for the test suite; the keys are the same.
+"""
+
+from __future__ import annotations
+
+import ast
+import ctypes
+import json
+import math
+import os
+import re
+import sys
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import kernels, reference
+from .coefficients import ClosedFormD12, ConstantD12, D12Provider
+from .initial import initial_field
+from .scene import InitialSpec, Scene, load, resolve_coefficients
+from .stepper import RK4_REAL_LIMIT, BlowUp, Stepper, stability
+
+SIZES = (64, 100, 256, 512)
+PAPER_N, PAPER_DTAU, TAU_CHECK = 100, 1e-4, 1.35
+PAPER_INITIAL = InitialSpec(kind="random-sines", amplitude=0.01, seed=20120516, modes=16, max_wavenumber=10)
+SOURCE_ROOT = Path(__file__).resolve().parent.parent
+QUICK_KEYS = (
+    "kernel_us_per_step_100",
+    "numpy_us_per_step_100",
+    "speedup_vs_numpy",
+    "roofline_fraction",
+    "dtau_max_predicted",
+    "dtau_max_observed",
+)
+
+
+class BenchError(ValueError):
+    """Bad bench input (one-line message)."""
+
+
+# --- counts from the generated code ---------------------------------------------------------------------
+_ROW_TO_GRID = {"Um": "U", "U0": "U", "Up": "U", "A0": "A", "N0": "N", "C0": "C", "O0": "O"}
+RK4_STAGES = ("first", "mid", "mid", "last")
+
+
+def generated_source() -> str:
+    import shearband.generated as g
+
+    return (Path(g.__file__).resolve().parent / "tdgl_kernels.pyx").read_text()
+
+
+def _interior_lines(src: str, kind: str, variant: str) -> list[str]:
+    """Statements of the interior point loop of `_row_<kind>_<variant>` in the generated source."""
+    m = re.search(rf"^cdef inline \w+ _row_{kind}_{variant}\(", src, re.M)
+    if m is None:
+        raise BenchError(f"no _row_{kind}_{variant} in generated/tdgl_kernels.pyx")
+    body = src[m.end() :]
+    nxt = re.search(r"^cdef ", body, re.M)
+    lines = (body[: nxt.start()] if nxt else body).splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.strip().startswith("for j in range(1, nz - 1)"))
+    out = []
+    for ln in lines[start + 1 :]:
+        if len(ln) - len(ln.lstrip()) < 8 or not ln.strip():
+            break
+        out.append(ln.strip())
+    return out
+
+
+class _Flops(ast.NodeVisitor):
+    def __init__(self) -> None:
+        self.n = 0
+
+    def visit_BinOp(self, node: ast.BinOp) -> None:
+        if isinstance(node.op, ast.Add | ast.Sub | ast.Mult | ast.Div):
+            self.n += 1
+        self.generic_visit(node)
+
+    def visit_Subscript(self, node: ast.Subscript) -> None:  # index arithmetic is not floating-point work
+        return
+
+
+def stage_counts(variant: str, kind: str, src: str | None = None) -> dict:
+    """Flops, element loads/stores and compulsory bytes per grid point of one stage pass."""
+    src = generated_source() if src is None else src
+    flops, loads, stores = 0, 0, 0
+    read, written = set(), set()
+    for line in _interior_lines(src, kind, variant):
+        node = ast.parse(line).body[0]
+        if not isinstance(node, ast.Assign):
+            continue
+        target, value = node.targets[0], node.value
+        if isinstance(target, ast.Name) and target.id in ("jm", "jp"):
+            continue
+        if isinstance(target, ast.Subscript):
+            stores += 1
+            written.add(_ROW_TO_GRID[target.value.id])
+        if isinstance(value, ast.Subscript):
+            loads += 1
+            read.add(_ROW_TO_GRID[value.value.id])
+            continue
+        c = _Flops()
+        c.visit(value)
+        flops += c.n
+    return {
+        "flops": flops,
+        "element_loads": loads,
+        "element_stores": stores,
+        "arrays_read": sorted(read),
+        "arrays_written": sorted(written),
+        "bytes": 16 * (len(read) + len(written)),
+    }
+
+
+def step_counts(variant: str) -> dict:
+    """Per grid point per RK4 step (stages first, mid, mid, last) and per stage on average."""
+    src = generated_source()
+    per = {k: stage_counts(variant, k, src) for k in ("first", "mid", "last")}
+    fl = sum(per[k]["flops"] for k in RK4_STAGES)
+    by = sum(per[k]["bytes"] for k in RK4_STAGES)
+    return {
+        "variant": variant,
+        "stages": per,
+        "flops_per_point_step": fl,
+        "bytes_per_point_step": by,
+        "flops_per_point_stage": fl / 4,
+        "bytes_per_point_stage": by / 4,
+        "intensity_flop_per_byte": fl / by,
+        "counted_from": "generated/tdgl_kernels.pyx, interior loop of _row_<stage>_<variant>",
+        "not_counted": "the last stage's blow-up screen (re-reads the row just written, from L1)",
+    }
+
+
+# --- machine probes ------------------------------------------------------------------------------------
+def _openblas_threads(n: int | None) -> int | None:
+    """Set (n given) or read OpenBLAS's thread count through numpy's bundled library; None if not found."""
+    try:
+        libs = [ln.split()[-1] for ln in Path("/proc/self/maps").read_text().splitlines() if "openblas" in ln]
+    except OSError:
+        return None
+    for path in dict.fromkeys(libs):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for prefix in ("scipy_openblas", "openblas"):
+            for suffix in ("64_", ""):
+                get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
+                put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
+                if get is None or put is None:
+                    continue
+                old = int(get())
+                if n is not None:
+                    put(ctypes.c_int(n))
+                return old
+    return None
+
+
+def measure_flops(size: int = 384, repeats: int = 5) -> dict:
+    """One-thread dgemm rate (numpy's OpenBLAS), the machine's flop ceiling for a serial kernel."""
+    old = _openblas_threads(1)
+    try:
+        rng = np.random.default_rng(0)
+        a, b = rng.standard_normal((size, size)), rng.standard_normal((size, size))
+        a @ b
+        best = math.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            a @ b
+            best = min(best, time.perf_counter() - t0)
+    finally:
+        if old is not None:
+            _openblas_threads(old)
+    probe = f"dgemm {size}^3, OpenBLAS threads = 1"
+    return {"flops_per_s": 2 * size**3 / best, "probe": probe, "threads_set": old is not None}
+
+
+def measure_bandwidth(footprint_bytes: float, repeats: int = 9, target_s: float = 0.01) -> float:
+    """Streaming bytes/s over a footprint of this size: the best of numpy's add (2 loads + 1 store),
+    copy and scale (1 load + 1 store) of float64 arrays, per-call overhead (measured on 16 elements)
+    subtracted. The best of several streaming kernels and repetitions, so that it is a ceiling."""
+    m = max(2048, int(footprint_bytes // 24))
+    a, b, c = np.zeros(m), np.ones(m), np.full(m, 2.0)
+    s0, s1, s2 = np.zeros(16), np.ones(16), np.ones(16)
+    probes = {
+        "add": (lambda x, y, z: np.add(y, z, out=x), 24),
+        "copy": (lambda x, y, z: np.copyto(x, y), 16),
+        "scale": (lambda x, y, z: np.multiply(y, 3.0, out=x), 16),
+    }
+
+    def per_call(fn, x, y, z, calls):
+        best = math.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn(x, y, z)
+            best = min(best, (time.perf_counter() - t0) / calls)
+        return best
+
+    best_bw = 0.0
+    for fn, nbytes in probes.values():
+        fn(a, b, c)
+        t1 = per_call(fn, a, b, c, 1)
+        calls = max(2, int(target_s / max(t1, 1e-7)))
+        t = per_call(fn, a, b, c, calls)
+        t0 = per_call(fn, s0, s1, s2, 2000)
+        best_bw = max(best_bw, nbytes * m / max(t - t0, 0.25 * t))
+    return best_bw
+
+
+# --- the benchmark case ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Case:
+    """Coefficients of a run, as the stepper takes them."""
+
+    label: str
+    model: str
+    sigma_c: float
+    D: float
+    beta_bar: float
+    gamma_bar: float | None
+    eps: float
+    d12: D12Provider
+
+    def ref_model(self, dim: int = 2) -> reference.Model:
+        g = self.gamma_bar if (self.model == "quintic" and self.gamma_bar is not None) else 0.0
+        return reference.Model(self.model, dim, self.sigma_c, self.D, self.beta_bar, g, self.eps)
+
+    def stepper(self, A, dtau, n, which=None, runaway=1e6, dim=2, d12=None) -> Stepper:
+        return Stepper(
+            A, dtau, 2.0 / n, self.model, dim, self.sigma_c, self.D, self.beta_bar, self.gamma_bar, self.eps,
+            self.d12 if d12 is None else d12, runaway=runaway, which=which,
+        )  # fmt: skip
+
+    def bound(self, n: int, dtau: float, tau_end: float, d12: D12Provider | None = None):
+        return stability(
+            (n, n), 2.0 / n, dtau, tau_end, self.model, 2, self.sigma_c, self.D, self.beta_bar, self.gamma_bar,
+            self.eps, self.d12 if d12 is None else d12,
+        )  # fmt: skip
+
+
+def scene_case(name: str) -> tuple[Scene, Case]:
+    """A scene of scenes/ and its coefficients as the runner resolves them (solver/scene.py: the derived
+    table with beta_bar, gamma_bar scaled to the paper's amplitude; a paper scene whose equation would
+    diverge from large data is accepted as `shearband run` accepts it, force=True otherwise)."""
+    sc = load(SOURCE_ROOT / "scenes" / f"{name}.toml")
+    c = resolve_coefficients(sc, force=True)
+    return sc, Case(name, sc.model, c.sigma_c, c.D, c.beta_bar, c.gamma_bar, c.eps, c.d12)
+
+
+def speed_case() -> Case:
+    """The headline: scenes/paper-subcritical.toml (Eq. 17, nu0 = 0.26, derived coefficients and the
+    closed-form D1(tau)); the derived D2_0 is 0, so D2_0 is set to D1_0 / 2 here, so that every stencil
+    term of the kernel carries a value."""
+    _, c = scene_case("paper-subcritical")
+    d12 = c.d12
+    if isinstance(d12, ClosedFormD12):
+        d12 = replace(d12, D2_0=0.5 * d12.D1_0)
+    else:  # pragma: no cover - another provider kind in generated/
+        d12 = ConstantD12(0.1, 0.05)
+    return replace(c, label="paper-subcritical (Eq. 17, quintic2d, derived) with D2_0 = D1_0/2", d12=d12)
+
+
+# --- implementations ------------------------------------------------------------------------------------
+class KernelImpl:
+    name = "kernel"
+
+    def __init__(self, case: Case, A0: np.ndarray, dtau: float, which: str | None = None):
+        self.case, self.A0, self.dtau, self.which = case, A0, dtau, which
+        self.reset()
+        self.label = f"generated Cython ({self.st.module.__name__.rsplit('.', 1)[-1]}, {self.st.variant})"
+
+    def reset(self) -> None:
+        self.st = self.case.stepper(self.A0, self.dtau, self.A0.shape[1], which=self.which)
+
+    def run(self, nsteps: int) -> None:
+        self.st.advance(nsteps)
+
+    def field(self) -> np.ndarray:
+        return self.st.A
+
+
+class NumpyImpl:
+    name = "numpy"
+    label = "numpy reference (solver/reference.py, np.roll)"
+
+    def __init__(self, case: Case, A0: np.ndarray, dtau: float):
+        self.case, self.A0, self.dtau = case, A0, dtau
+        self.m, self.h = case.ref_model(), 2.0 / A0.shape[1]
+        self.reset()
+
+    def reset(self) -> None:
+        self.A, self.tau = self.A0.copy(), 0.0
+
+    def run(self, nsteps: int) -> None:
+        self.A = reference.integrate(self.A, self.tau, self.dtau, nsteps, self.m, self.case.d12, self.h)
+        self.tau += nsteps * self.dtau
+
+    def field(self) -> np.ndarray:
+        return self.A
+
+
+def pypde_available() -> str | None:
+    """py-pde's version, or None if it is not installed."""
+    try:
+        import pde  # noqa: F401
+    except Exception:
+        return None
+    import pde
+
+    return str(pde.__version__)
+
+
+class PyPDEImpl:
+    """py-pde's fixed-step RK4 (RungeKuttaSolver, adaptive=False, numba backend) around a custom numba
+    right-hand side: the stencils (18)-(20), the closed-form D1(tau), D2(tau) evaluated at each stage's
+    time inside the compiled function, and the cubic/quintic nonlinearity. Nothing is approximated."""
+
+    name = "pypde"
+
+    def __init__(self, case: Case, A0: np.ndarray, dtau: float):
+        import warnings
+
+        import pde
+
+        self.case, self.A0, self.dtau = case, A0, dtau
+        nx, nz = A0.shape
+        self.label = f"py-pde {pde.__version__} (its RK4, custom numba RHS)"
+        grid = pde.CartesianGrid([[-1.0, 1.0], [-1.0, 1.0]], [nx, nz], periodic=True)
+        self.state = pde.ScalarField(grid, np.array(A0, dtype=np.complex128), dtype=np.complex128)
+        eq = _tdgl_pde_class()(case, 2.0 / nz)
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            solver = pde.solvers.RungeKuttaSolver(eq, backend="numba", adaptive=False)
+            self.stepper = solver.make_stepper(self.state, dt=dtau)
+            self.reset()
+            self.run(1)  # compile
+        self.compile_s = time.perf_counter() - t0
+        self.reset()
+
+    def reset(self) -> None:
+        self.state.data[...] = self.A0
+        self.t = 0.0
+
+    def run(self, nsteps: int) -> None:
+        self.t = self.stepper(self.state, self.t, self.t + nsteps * self.dtau)
+
+    def field(self) -> np.ndarray:
+        return np.array(self.state.data)
+
+
+def _tdgl_pde_class():
+    import pde
+
+    class TDGL(pde.PDEBase):
+        complex_valued = True
+
+        def __init__(self, case: Case, h: float):
+            super().__init__()
+            self.case, self.h = case, h
+            d = case.d12
+            if isinstance(d, ClosedFormD12):
+                self.lin = d.S0 - d.sigma_c - d.D_T * (d.q_xi**2 + d.q_c**2)
+                self.q2, self.q3 = d.D_T * d.q_c * d.q_xi / d.eps, d.D_T * d.q_xi**2 / (3 * d.eps**2)
+                self.d10, self.d20 = d.D1_0, d.D2_0
+            elif isinstance(d, ConstantD12):
+                self.lin = self.q2 = self.q3 = 0.0
+                self.d10, self.d20 = d.D1, d.D2
+            else:  # pragma: no cover
+                raise BenchError("py-pde right-hand side: D1/D2 must be closed-form or constant")
+
+        def evolution_rate(self, state, t=0):
+            out = state.copy()
+            out.data[...] = reference.rhs(state.data, self.case.ref_model(), *self.case.d12(t), self.h)
+            return out
+
+        def make_evolution_rate(self, state, backend):
+            c = self.case
+            sig, D, beta = c.sigma_c, c.D, c.beta_bar
+            eg = c.eps * (c.gamma_bar or 0.0) if c.model == "quintic" else 0.0
+            lin, q2, q3, d10, d20, h = self.lin, self.q2, self.q3, self.d10, self.d20, self.h
+            ih2, iq = 1.0 / h**2, 1.0 / (4 * h**2)
+
+            def rhs(a, t):
+                amp = math.exp(lin * t + q2 * t**2 - q3 * t**3)
+                d1, d2 = d10 * amp, d20 * amp
+                nx, nz = a.shape
+                out = np.empty_like(a)
+                for i in range(nx):
+                    im = i - 1 if i > 0 else nx - 1
+                    ip = i + 1 if i < nx - 1 else 0
+                    for j in range(nz):
+                        jm = j - 1 if j > 0 else nz - 1
+                        jp = j + 1 if j < nz - 1 else 0
+                        u = a[i, j]
+                        lap_z = (a[i, jp] - 2 * u + a[i, jm]) * ih2
+                        lap_x = (a[ip, j] - 2 * u + a[im, j]) * ih2
+                        mix = (a[ip, jp] - a[ip, jm] - a[im, jp] + a[im, jm]) * iq
+                        s = u.real * u.real + u.imag * u.imag
+                        out[i, j] = sig * u + d1 * lap_x + d2 * mix + D * lap_z + u * s * (beta + eg * s)
+                return out
+
+            return rhs
+
+    return TDGL
+
+
+# --- timing ---------------------------------------------------------------------------------------------
+def _timed(impl, nsteps: int) -> float:
+    impl.reset()
+    t0 = time.perf_counter()
+    impl.run(nsteps)
+    return (time.perf_counter() - t0) / nsteps
+
+
+def time_side_by_side(impls: list, target_s: float, repeats: int, max_steps: int = 20000) -> dict[str, dict]:
+    """Seconds per step of each implementation, interleaved repetition by repetition; min and median."""
+    steps = {}
+    for im in impls:
+        t1 = _timed(im, 2)
+        steps[im.name] = int(min(max_steps, max(2, target_s / max(t1, 1e-7))))
+    times: dict[str, list[float]] = {im.name: [] for im in impls}
+    for _ in range(repeats):
+        for im in impls:
+            times[im.name].append(_timed(im, steps[im.name]))
+    return {
+        k: {"s_per_step": min(v), "s_per_step_median": float(np.median(v)), "steps_per_rep": steps[k], "reps": len(v)}
+        for k, v in times.items()
+    }
+
+
+def agreement(impls: list, nsteps: int) -> dict[str, float]:
+    """max |A_impl - A_kernel| / max |A_kernel| after the same nsteps from the same data."""
+    fields = {}
+    for im in impls:
+        im.reset()
+        im.run(nsteps)
+        fields[im.name] = im.field()
+    ref = fields["kernel"]
+    scale = float(np.max(np.abs(ref)))
+    return {k: float(np.max(np.abs(v - ref)) / scale) for k, v in fields.items() if k != "kernel"}
+
+
+def speed(sizes=SIZES, target_s: float = 0.15, repeats: int = 5, with_pypde: bool = True, log=print) -> dict:
+    """The side-by-side speed table and the kernel's roofline fraction at each n."""
+    case = speed_case()
+    counts = step_counts(kernels.variant(case.model, 2))
+    flops = measure_flops()
+    pypde = pypde_available() if with_pypde else None
+    rows = []
+    for n in sizes:
+        A0 = initial_field(PAPER_INITIAL, n, 2)
+        dmax = case.bound(n, 1e-7, 0.01).dtau_max
+        dtau = 0.5 * dmax
+        impls = [KernelImpl(case, A0, dtau), NumpyImpl(case, A0, dtau)]
+        compile_s = None
+        if pypde:
+            try:
+                impls.append(PyPDEImpl(case, A0, dtau))
+                compile_s = impls[-1].compile_s
+            except Exception as exc:  # pragma: no cover - depends on the optional install
+                log(f"  py-pde failed at n = {n}: {exc}")
+        t = time_side_by_side(impls, target_s, repeats)
+        agree = agreement(impls, 20)
+        bw = measure_bandwidth(4 * 16 * n * n)
+        tk = t["kernel"]["s_per_step"]
+        ach_bw = counts["bytes_per_point_step"] * n * n / tk
+        ach_fl = counts["flops_per_point_step"] * n * n / tk
+        roof = min(flops["flops_per_s"], counts["intensity_flop_per_byte"] * bw)
+        row = {
+            "n": n,
+            "dtau": dtau,
+            "footprint_bytes": 4 * 16 * n * n,
+            "impls": {},
+            "bandwidth_bytes_per_s": bw,
+            "kernel_bytes_per_s": ach_bw,
+            "kernel_flops_per_s": ach_fl,
+            "roofline_flops_per_s": roof,
+            "roofline_fraction": ach_fl / roof,
+            "bandwidth_fraction": ach_bw / bw,
+            "pypde_compile_s": compile_s,
+        }
+        for im in impls:
+            s = t[im.name]["s_per_step"]
+            row["impls"][im.name] = {
+                "label": im.label,
+                **t[im.name],
+                "us_per_step": 1e6 * s,
+                "point_stage_updates_per_s": 4 * n * n / s,
+                "ratio_to_kernel": s / tk,
+                "max_rel_diff_vs_kernel": agree.get(im.name, 0.0),
+            }
+        rows.append(row)
+        log(
+            f"  n = {n:4d}: "
+            + ", ".join(f"{k} {v['us_per_step']:.1f} us" for k, v in row["impls"].items())
+            + f"; roofline {100 * row['roofline_fraction']:.0f}%"
+        )
+    return {"case": case.label, "counts": counts, "flops_probe": flops, "pypde": pypde, "rows": rows}
+
+
+# --- stability: predicted against observed ----------------------------------------------------------------
+def observed_dtau_max(
+    case: Case,
+    n: int,
+    predicted: float,
+    d12: D12Provider | None = None,
+    steps: int = 800,
+    tau_span: float | None = None,
+    rel_tol: float = 2e-3,
+    noise: float = 1e-10,
+    runaway: float = 1e-2,
+    seed: int = 0,
+) -> float:
+    """The largest stable dtau found by bisection with the stepper's blow-up detection.
+
+    Each trial runs the generated kernel from seeded noise of amplitude `noise` (every grid mode present,
+    far in the linear regime) for `steps` steps (or up to tau_span), and counts as unstable when BlowUp
+    fires: |Re A| or |Im A| above `runaway`, a growth of 1e8 (with tau_span: max(steps, tau_span / dtau)
+    steps from tau = 0, the real time-dependent run). An unstable mode at dtau = (1 + delta)
+    dtau_max grows by about 1 + 4.2 delta per step, so 800 steps resolve the bound to about 1%.
+    """
+    rng = np.random.default_rng(seed)
+    A0 = noise * (rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n)))
+
+    def blows(dt: float) -> bool:
+        k = steps if tau_span is None else max(steps, int(math.ceil(tau_span / dt)))
+        st = case.stepper(A0, dt, n, runaway=runaway, d12=d12)
+        try:
+            st.advance(k)
+        except BlowUp:
+            return True
+        return False
+
+    lo, hi = 0.8 * predicted, 1.25 * predicted
+    for _ in range(8):
+        if not blows(lo):
+            break
+        hi, lo = lo, lo / 1.25
+    for _ in range(8):
+        if blows(hi):
+            break
+        lo, hi = hi, hi * 1.25
+    while hi / lo - 1 > rel_tol:
+        mid = math.sqrt(lo * hi)
+        if blows(mid):
+            hi = mid
+        else:
+            lo = mid
+    return math.sqrt(lo * hi)
+
+
+def stability_study(sizes=(16, 32, 64, 100, 128, 256, 512), quick: bool = False, log=print) -> dict:
+    """For the paper's nu0 = 0.20 coefficients (Eq. 16, derived D1(tau), D2 = 0):
+
+    - predicted (the stepper's bound over every stage time of a run to tau = 1.35: the worst case, at
+      tau = 0 where D1 = D1_0) and the bound once D1 has decayed (D1 = D2 = 0);
+    - observed with D1, D2 frozen at their tau = 0 values (the setting the linear bound speaks of);
+    - observed on the real run from tau = 0 (D1 decays within tau ~ 0.05) for max(800 steps, tau 0.1), n <= 128.
+    """
+    _, case = scene_case("paper-supercritical")
+    d0 = case.d12(0.0)
+    frozen = ConstantD12(float(d0[0]), float(d0[1]))
+    rows = []
+    for n in sizes:
+        pred = case.bound(n, PAPER_DTAU, TAU_CHECK)
+        late = case.bound(n, PAPER_DTAU, TAU_CHECK, d12=ConstantD12(0.0, 0.0))
+        row = {
+            "n": n,
+            "h": 2.0 / n,
+            "predicted": pred.dtau_max,
+            "lambda_min": pred.lambda_min,
+            "tau_of_lambda_min": pred.tau_at,
+            "predicted_after_D1_decay": late.dtau_max,
+            "paper_dtau_inside": PAPER_DTAU <= pred.dtau_max,
+        }
+        row["observed_frozen"] = observed_dtau_max(case, n, pred.dtau_max, d12=frozen)
+        row["observed_over_predicted"] = row["observed_frozen"] / pred.dtau_max
+        if not quick and n <= 128:
+            row["observed_time_dependent_run"] = observed_dtau_max(case, n, late.dtau_max, tau_span=0.1)
+        rows.append(row)
+        msg = f"  n = {n:4d}: predicted {pred.dtau_max:.4e}, observed (frozen D1_0) {row['observed_frozen']:.4e}"
+        if "observed_time_dependent_run" in row:
+            msg += f", observed (run to tau 0.1) {row['observed_time_dependent_run']:.4e}"
+        log(msg)
+    return {
+        "case": case.label,
+        "D1_D2_at_tau0": [float(d0[0]), float(d0[1])],
+        "rk4_real_axis_limit": RK4_REAL_LIMIT,
+        "rows": rows,
+        "method": observed_dtau_max.__doc__.strip().splitlines()[0],
+    }
+
+
+# --- the CLI ------------------------------------------------------------------------------------------------
+def quick(tiny: bool = False, log=print) -> dict:
+    """The quick figures: n = 100 kernel against numpy, roofline, the paper-setting dtau bound."""
+    n = 32 if tiny else PAPER_N
+    sp = speed(sizes=(n,), target_s=0.005 if tiny else 0.08, repeats=2 if tiny else 5, with_pypde=False, log=log)
+    row = sp["rows"][0]
+    st = stability_study(sizes=(n,), quick=True, log=log)["rows"][0]
+    k, npy = row["impls"]["kernel"], row["impls"]["numpy"]
+    return {
+        "n": n,
+        "tiny": tiny,
+        "kernel_us_per_step_100": k["us_per_step"],
+        "numpy_us_per_step_100": npy["us_per_step"],
+        "speedup_vs_numpy": npy["s_per_step"] / k["s_per_step"],
+        "roofline_fraction": row["roofline_fraction"],
+        "bandwidth_fraction": row["bandwidth_fraction"],
+        "dtau_max_predicted": st["predicted"],
+        "dtau_max_observed": st["observed_frozen"],
+        "dtau_max_after_D1_decay": st["predicted_after_D1_decay"],
+        "paper_dtau_inside_bound": st["paper_dtau_inside"],
+        "numpy_max_rel_diff_vs_kernel": npy["max_rel_diff_vs_kernel"],
+        "kernel": k["label"],
+        "case": sp["case"],
+        "pypde": "skipped in --quick (numba compiles for 10-20 s); see `make bench`",
+    }
+
+
+def full(out: Path, log=print) -> dict:
+    from . import bench_accuracy
+
+    t0 = time.perf_counter()
+    res: dict = {"format": "shearband-bench/1", "machine": machine_info()}
+    log("speed (side by side):")
+    res["speed"] = speed(log=log)
+    log("stability (predicted against observed):")
+    res["stability"] = stability_study(log=log)
+    log("work-precision:")
+    res["work_precision"] = bench_accuracy.work_precision(log=log)
+    log("2D -> 1D switch on the paper scenes:")
+    res["switch"] = bench_accuracy.switch_study(log=log)
+    res["wall_time_s"] = time.perf_counter() - t0
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
+    from . import bench_report
+
+    res["charts"] = [str(p) for p in bench_report.charts(res, out)]
+    (out / "report.md").write_text(bench_report.report(res))
+    (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
+    return res
+
+
+def machine_info() -> dict:
+    import platform
+
+    load = os.getloadavg() if hasattr(os, "getloadavg") else None
+    return {
+        "cpu": platform.processor() or platform.machine(),
+        "cores": os.cpu_count(),
+        "loadavg_at_start": list(load) if load else None,
+        "kernel_builds": kernels.available(),
+        "numpy": np.__version__,
+        "python": sys.version.split()[0],
+    }
+
+
+def _clean(x):
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.generic):
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return str(x)
+    return x
+
+
+def cli(args) -> None:
+    """`shearband bench`: one-line error and exit 2 on bad input."""
+
+    def fail(msg: str) -> None:
+        print(f"shearband bench: error: {msg}", file=sys.stderr)
+        raise SystemExit(2)
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        fail(f"--out {str(out)!r} exists and is not a directory")
+    log = (lambda m: print(m, file=sys.stderr)) if args.json else print
+    try:
+        if args.quick:
+            tiny = os.environ.get("SHEARBAND_BENCH_TINY", "") not in ("", "0")
+            res = quick(tiny=tiny, log=log)
+        else:
+            res = full(out, log=log)
+    except (BenchError, kernels.KernelError) as exc:
+        fail(str(exc))
+    if args.json:
+        print(json.dumps(_clean(res if args.quick else {k: res[k] for k in res if k != "work_precision"}), indent=1))
+    elif args.quick:
+        for k, v in res.items():
+            print(f"{k:<30s} {v:.6g}" if isinstance(v, float) else f"{k:<30s} {v}")
+    else:
+        print(f"wrote {out / 'results.json'}, {out / 'report.md'} and {len(res.get('charts', []))} charts in {out}")

@@ -1,0 +1,345 @@
+"""Accuracy half of `make bench`: the work-precision study and the 2D -> 1D switch on the paper scenes.
+
+Work-precision. For each scene, the error at tau_eval of every run is
+
+    err = max_ij |A_ij - A_ref(xi_i, zeta_j)| / max |A_ref|,
+
+A_ref the trigonometric interpolant of a converged reference evaluated on the run's own grid. The
+reference is the pseudo-spectral integrating-factor RK4 of solver/spectral.py at n_ref = 128 with graded
+steps of at most dt_ref; its error is estimated from two check runs, one with twice the step (time:
+Richardson, |ref - check| / 15 for a fourth-order method) and one on a coarser grid (space), and is
+reported with the results (`reference`). The runs:
+
+- the paper's scheme (RK4 + the central differences (18)-(20), the generated kernel) on n = 32 ... 256
+  at dtau = the paper's 1e-4 (where stable), and at 0.9, 0.45, 0.225 times the stepper's bound: along a
+  grid the error does not move with dtau (space error dominates at every stable dtau), across grids it
+  falls as h^2; the time error alone (against the same grid at the smallest dtau) is reported too;
+- the numpy reference and py-pde on the same scheme at n = 64 and 100 (the same errors, other costs);
+- IFRK4 with uniform steps and with graded steps (spectral.IFRK4.advance_graded) on n = 32 ... 128.
+
+Wall time is the whole integration (set-up included), the best of a few repetitions for short runs.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import spectral
+from .bench import SOURCE_ROOT, Case, KernelImpl, NumpyImpl, PyPDEImpl, pypde_available, scene_case
+from .initial import initial_field
+from .scene import Scene, load, with_overrides
+
+SCENES = {
+    # name: (tau at which errors are measured, why)
+    "paper-supercritical": (1.35, "the paper's scene and time (Eq. 16, nu0 = 0.20, derived coefficients): A decays"),
+    "band-demo": (
+        6.0,
+        "overridden coefficients (sigma_c = 5 > 0, beta_bar = -1): at tau = 6 the band forms"
+        " (max|A| goes from 0.016 at tau = 5 to 1.2 at tau = 6; at tau = 1.35 A is still 5e-6)",
+    ),
+}
+N_REF, DT_REF = 128, 2.5e-3
+FD_SIZES = (32, 50, 64, 100, 128, 200, 256)
+SPECTRAL_SIZES = (16, 24, 32, 48, 64, 96, 128)
+SPECTRAL_DT = (0.1, 0.05, 0.02, 0.01, 0.005)
+BUDGET_S = 60.0  # skip a finite-difference run whose estimated cost is above this
+
+
+def _spectral(sc: Scene, case: Case, n: int, tau: float, dt: float, graded: bool) -> tuple[spectral.IFRK4, int]:
+    A0 = initial_field(sc.initial, n, 2)
+    steps = max(1, round(tau / dt))
+    s = spectral.IFRK4(A0, tau / steps, case.model, 2, case.sigma_c, case.D, case.beta_bar, case.gamma_bar,
+                       case.eps, case.d12)  # fmt: skip
+    if graded:
+        steps = s.advance_graded(tau, dt)
+    else:
+        s.advance(steps)
+    return s, steps
+
+
+def _best_time(fn, min_reps: int = 1, short_s: float = 0.5, max_reps: int = 3):
+    t0 = time.perf_counter()
+    out = fn()
+    best = time.perf_counter() - t0
+    reps = 1
+    while reps < max_reps and (reps < min_reps or best < short_s):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+        reps += 1
+    return out, best
+
+
+def _error(A: np.ndarray, ref: spectral.IFRK4, scale: float) -> float:
+    n_xi, n_z = A.shape
+    return float(np.max(np.abs(A - spectral.evaluate_on_grid(ref.Ahat, n_xi, n_z))) / scale)
+
+
+def _slope(x, y) -> float | None:
+    x, y = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+    ok = np.isfinite(x) & np.isfinite(y)
+    if ok.sum() < 2:
+        return None
+    return float(np.polyfit(x[ok], y[ok], 1)[0])
+
+
+def _scene_study(name: str, log=print) -> dict:
+    tau, why = SCENES[name]
+    sc, case = scene_case(name)
+    log(f"  {name}: reference (IFRK4, n = {N_REF}, graded dt <= {DT_REF:g}) ...")
+    (ref, ref_steps), ref_s = _best_time(lambda: _spectral(sc, case, N_REF, tau, DT_REF, True), max_reps=1)
+    scale = float(np.max(np.abs(ref.A)))
+    chk_t, _ = _spectral(sc, case, N_REF, tau, 2 * DT_REF, True)
+    chk_x, _ = _spectral(sc, case, 96, tau, DT_REF, True)
+    e_t = _error(chk_t.A, ref, scale)
+    e_x = _error(chk_x.A, ref, scale)
+    reference_info = {
+        "method": f"IFRK4 pseudo-spectral, n = {N_REF}, graded steps dt = {DT_REF:g} * clip(tau, 0.01, 1)",
+        "steps": ref_steps,
+        "wall_s": ref_s,
+        "max_abs": scale,
+        "diff_vs_twice_the_step": e_t,
+        "estimated_time_error": e_t / 15,
+        "diff_vs_n96": e_x,
+        "converged_to": max(e_t / 15, e_x),
+        "note": "the n = 96 run bounds the space error of the coarser grid, so the reference's own is smaller",
+    }
+    log(f"    reference: max|A| = {scale:.3e}, time-error estimate {e_t / 15:.1e}, n = 96 differs by {e_x:.1e}")
+    runs: list[dict] = []
+
+    def add(method: str, n: int, dtau: float | None, steps: int, wall: float, A: np.ndarray, **kw) -> dict:
+        r = {"method": method, "n": n, "dtau": dtau, "steps": steps, "wall_s": wall, "error": _error(A, ref, scale)}
+        r.update(kw)
+        runs.append(r)
+        return r
+
+    # the paper's scheme: the generated kernel on several grids and steps
+    A0s = {n: initial_field(sc.initial, n, 2) for n in set(FD_SIZES) | {64, 100}}
+    us_per_step = {}
+    for n in FD_SIZES:
+        bound = case.bound(n, 1e-4, tau).dtau_max
+        dts = sorted({0.9 * bound, 0.45 * bound, 0.225 * bound} | ({1e-4} if 1e-4 <= bound else set()), reverse=True)
+        if n not in us_per_step:
+            probe = KernelImpl(case, A0s[n], dts[-1])
+            t0 = time.perf_counter()
+            probe.run(20)
+            us_per_step[n] = (time.perf_counter() - t0) / 20
+        finest = None
+        for dt in dts:
+            steps = max(1, round(tau / dt))
+            if steps * us_per_step[n] > BUDGET_S:
+                log(f"    skip kernel n = {n}, dtau = {tau / steps:.3g} ({steps} steps, over the budget)")
+                continue
+            im = KernelImpl(case, A0s[n], tau / steps)
+            _, wall = _best_time(lambda im=im, steps=steps: (im.reset(), im.run(steps)))
+            r = add(
+                "kernel",
+                n,
+                tau / steps,
+                steps,
+                wall,
+                im.field(),
+                dtau_over_bound=(tau / steps) / bound,
+                paper_setting=(n == 100 and abs(tau / steps - 1e-4) < 1e-12 and name.startswith("paper")),
+            )
+            r["field"] = im.field()
+            finest = r
+        for r in runs:
+            if r["method"] == "kernel" and r["n"] == n and finest is not None:
+                diff = float(np.max(np.abs(r["field"] - finest["field"])) / scale)
+                r["time_error"] = diff if r is not finest else None
+        log(
+            f"    kernel n = {n}: "
+            + ", ".join(
+                f"dtau {r['dtau']:.3g}: {r['error']:.2e}" for r in runs if r["method"] == "kernel" and r["n"] == n
+            )
+        )
+    for r in runs:
+        r.pop("field", None)
+    # the same scheme, other implementations
+    peers = [("numpy", NumpyImpl)] + ([("pypde", PyPDEImpl)] if pypde_available() else [])
+    for n in (64, 100):
+        bound = case.bound(n, 1e-4, tau).dtau_max
+        steps = max(1, round(tau / (0.9 * bound)))
+        for method, cls in peers:
+            try:
+                im = cls(case, A0s[n], tau / steps)
+            except Exception as exc:  # pragma: no cover - optional install
+                log(f"    {method} failed: {exc}")
+                continue
+            t0 = time.perf_counter()
+            im.run(steps)
+            wall = time.perf_counter() - t0
+            k = KernelImpl(case, A0s[n], tau / steps)
+            k.run(steps)
+            absdiff = float(np.max(np.abs(im.field() - k.field())))
+            diff = absdiff / float(np.max(np.abs(k.field())))
+            add(
+                method,
+                n,
+                tau / steps,
+                steps,
+                wall,
+                im.field(),
+                max_rel_diff_vs_kernel=diff,
+                max_diff_over_initial_max=absdiff / float(np.max(np.abs(A0s[n]))),
+                compile_s=getattr(im, "compile_s", None),
+            )
+            log(
+                f"    {method} n = {n}: error {runs[-1]['error']:.2e}, {wall:.2f} s, vs kernel {diff:.1e} of the final"
+                f" max|A|, {runs[-1]['max_diff_over_initial_max']:.1e} of the initial"
+            )
+    # the pseudo-spectral IFRK4, uniform and graded steps
+    for graded in (False, True):
+        method = "spectral-graded" if graded else "spectral-uniform"
+        for n in SPECTRAL_SIZES:
+            for dt in SPECTRAL_DT:
+                (s, steps), wall = _best_time(lambda n=n, dt=dt, g=graded: _spectral(sc, case, n, tau, dt, g))
+                add(method, n, dt, steps, wall, s.A)
+        log(f"    {method}: best error {min(r['error'] for r in runs if r['method'] == method):.2e}")
+    return {
+        "scene": name,
+        "tau": tau,
+        "why": why,
+        "reference": reference_info,
+        "runs": runs,
+        "orders": _orders(runs),
+        "equal_accuracy": _equal_accuracy(runs, reference_info["converged_to"]),
+    }
+
+
+def _orders(runs: list[dict]) -> dict:
+    """Measured convergence orders (least-squares slopes of log error)."""
+    out: dict = {}
+    fd = [r for r in runs if r["method"] == "kernel"]
+    best = {}
+    for r in fd:
+        if r["n"] not in best or r["dtau"] < best[r["n"]]["dtau"]:
+            best[r["n"]] = r
+    ns = sorted(n for n in best if n >= 50)
+    # error ~ h^p: the slope of log error against log h
+    out["fd_space_order"] = _slope([2.0 / n for n in ns], [best[n]["error"] for n in ns]) if len(ns) >= 2 else None
+    out["fd_space_points"] = [[n, best[n]["error"]] for n in ns]
+    te = [r for r in fd if r.get("time_error")]
+    if te:
+        n0 = min(r["n"] for r in te)
+        pts = [(r["dtau"], r["time_error"]) for r in te if r["n"] == n0]
+        out["fd_time_order"] = _slope(*zip(*pts, strict=True)) if len(pts) >= 2 else None
+        out["fd_time_points"] = {"n": n0, "dtau_and_time_error": pts}
+    for method in ("spectral-uniform", "spectral-graded"):
+        sp = [r for r in runs if r["method"] == method and r["n"] == max(SPECTRAL_SIZES)]
+        pts = sorted((r["dtau"], r["error"]) for r in sp if r["error"] > 1e-13)
+        out[f"{method}_time_order"] = _slope(*zip(*pts, strict=True)) if len(pts) >= 2 else None
+        out[f"{method}_time_points"] = pts
+    sp = [r for r in runs if r["method"] == "spectral-graded" and r["dtau"] == min(SPECTRAL_DT)]
+    out["spectral_space_error_by_n"] = sorted((r["n"], r["error"]) for r in sp)
+    return out
+
+
+def _cheapest(runs: list[dict], methods: tuple[str, ...], target: float) -> dict | None:
+    ok = [r for r in runs if r["method"] in methods and r["error"] <= target]
+    return min(ok, key=lambda r: r["wall_s"]) if ok else None
+
+
+def _equal_accuracy(runs: list[dict], floor: float) -> dict:
+    """The cost of the cheapest run reaching a target error, per method; at the paper setting's error.
+    Targets below 3 x the reference's own accuracy (floor) are left out: they would not be measured."""
+    out: dict = {"targets": [], "reference_floor": floor}
+    paper = next((r for r in runs if r.get("paper_setting")), None)
+    targets = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-8]
+    if paper:
+        out["paper_setting"] = {k: paper[k] for k in ("n", "dtau", "steps", "wall_s", "error")}
+        targets = [paper["error"]] + targets
+    for t in targets:
+        if t < 3 * floor:
+            continue
+        fd = _cheapest(runs, ("kernel",), t)
+        sp = _cheapest(runs, ("spectral-graded", "spectral-uniform"), t)
+        row = {"target": t, "fd": _brief(fd), "spectral": _brief(sp)}
+        if fd and sp:
+            row["fd_over_spectral_cost"] = fd["wall_s"] / sp["wall_s"]
+        if paper and sp:
+            row["paper_over_spectral_cost"] = paper["wall_s"] / sp["wall_s"]
+        out["targets"].append(row)
+    return out
+
+
+def _brief(r: dict | None) -> dict | None:
+    return None if r is None else {k: r[k] for k in ("method", "n", "dtau", "steps", "wall_s", "error")}
+
+
+def work_precision(log=print) -> dict:
+    return {name: _scene_study(name, log=log) for name in SCENES}
+
+
+# --- the 2D -> 1D switch on the paper scenes ---------------------------------------------------------------
+def switch_study(log=print, scenes=("paper-supercritical", "paper-subcritical"), tol: float | None = None) -> dict:
+    """Each paper scene as configured (to its steady/decay stop), with and without the switch: wall
+    time and the difference of the final fields; then both stopped at the same tau (the switched run's
+    stop) to compare profiles at equal time."""
+    import tempfile
+
+    from . import runner
+
+    tol = runner.SWITCH_TOL if tol is None else tol
+    out = {"switch_tol": tol}
+    for name in scenes:
+        sc = load(SOURCE_ROOT / "scenes" / f"{name}.toml")
+        res = {}
+        with tempfile.TemporaryDirectory() as tmp:
+            for label, st in (("2d", None), ("switch", tol)):
+                best, summ, A = math.inf, None, None
+                for _ in range(2):  # best of two (a busy machine)
+                    s = runner.run_scene(sc, out=f"{tmp}/{label}", figures=False, switch_tol=st)
+                    if s["wall_time_s"] < best:
+                        best, summ = s["wall_time_s"], s
+                        with np.load(f"{tmp}/{label}/{s['snapshots'][-1]['file']}") as z:
+                            A = z["A"]
+                res[label] = (summ, A)
+        (s2, A2), (s1, A1) = res["2d"], res["switch"]
+        same_tau = abs(s2["tau_final"] - s1["tau_final"]) < 1e-12
+        a0 = float(s1["model_reduction"].get("a_scale") or 0.0)
+        out[name] = {
+            "tau_final_2d": s2["tau_final"],
+            "tau_final_switch": s1["tau_final"],
+            "same_final_tau": same_tau,
+            "wall_s_2d": s2["wall_time_s"],
+            "wall_s_switch": s1["wall_time_s"],
+            "time_saved_fraction": 1 - s1["wall_time_s"] / s2["wall_time_s"],
+            "switch": s1["model_reduction"],
+            "final_max_abs_diff": float(np.max(np.abs(A1 - A2))) if same_tau else None,
+            "final_profile_max_abs_diff": float(np.max(np.abs(np.abs(A1).mean(0) - np.abs(A2).mean(0))))
+            if same_tau
+            else None,
+            "allowed": tol * a0,
+            "final_max_abs_2d": float(np.max(np.abs(A2))),
+            "snapshot_max_abs_diff": _snapshot_diffs(s2, s1),
+        }
+        r = out[name]
+        log(
+            f"  {name}: switch at tau = {r['switch'].get('tau')},"
+            f" wall {r['wall_s_2d']:.2f} s -> {r['wall_s_switch']:.2f} s"
+            f" ({100 * r['time_saved_fraction']:.0f}% saved), final |diff| = {r['final_max_abs_diff']}"
+            f" (allowed {r['allowed']:.1e})"
+        )
+    return out
+
+
+def _snapshot_diffs(s2: dict, s1: dict) -> list:
+    return [
+        [a["tau"], abs(a["max_abs"] - b["max_abs"])]
+        for a, b in zip(s2["snapshots"], s1["snapshots"], strict=False)
+        if abs(a["tau"] - b["tau"]) < 1e-12
+    ]
+
+
+def shortened_scene(name: str, **changes) -> Scene:
+    """A paper scene on a small grid for tests (validated)."""
+    sc = load(SOURCE_ROOT / "scenes" / f"{name}.toml")
+    return with_overrides(sc, **changes)
+
+
+__all__ = ["work_precision", "switch_study", "scene_case", "shortened_scene"]

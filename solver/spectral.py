@@ -1,0 +1,221 @@
+"""Pseudo-spectral integrating-factor RK4 (Lawson IFRK4) for the hybrid TDGL equations (16)/(17).
+
+On the periodic box [-1, 1)^2 (n_xi x n_zeta points, A[i, j] at xi = -1 + i h, zeta = -1 + j h, the grid
+of the finite-difference kernels) the linear part of Eqs. (16)/(17) is diagonal in Fourier space: the
+mode exp(i (k_xi xi + k_zeta zeta)), k = pi m, has the rate
+
+    L_k(tau) = sigma_c - D1(tau) k_xi^2 - D2(tau) k_xi k_zeta - D k_zeta^2,
+
+whose integral over a step is exact here:
+
+    Lambda_k(t0, t1) = (sigma_c - D k_zeta^2)(t1 - t0) - k_xi^2 I1 - k_xi k_zeta I2,   I_m = int_t0^t1 D_m.
+
+The hybrid D1 = D1_0 a(tau), D2 = D2_0 a(tau) with ln a a cubic in tau (generated/hybrid.json) has no
+closed-form integral (it is an incomplete integral of exp(cubic)); I1, I2 are computed by composite
+Gauss-Legendre quadrature of the provider itself, GL_NODES nodes per panel of at most GL_PANEL in tau
+(a(tau) is entire and varies on the scale 0.01, so this is exact to round-off; a constant provider is
+integrated exactly). The nonlinear part N(A) = A (beta_bar |A|^2 [+ eps gamma_bar |A|^4]) is evaluated
+pointwise on the grid (no dealiasing: the solutions we compare are resolved, and aliasing errors fall
+with the spectral truncation error).
+
+Lawson's integrating-factor RK4 (v = exp(-Lambda(t_n, t)) hat A, classic RK4 on v), with E1 = exp(Lambda
+over the first half step), E2 = exp(Lambda over the second half), E = E1 E2:
+
+    k1 = F N(A_n)                     at t_n
+    a  = E1 (hat A_n + dt/2 k1);      k2 = F N(a)   at t_n + dt/2
+    b  = E1 hat A_n + dt/2 k2;        k3 = F N(b)   at t_n + dt/2
+    c  = E hat A_n + dt E2 k3;        k4 = F N(c)   at t_n + dt
+    hat A_{n+1} = E hat A_n + dt/6 (E k1 + 2 E2 (k2 + k3) + k4)
+
+The linear part is exact for any dt (no diffusive step limit); the error is fourth order in dt from
+the nonlinear coupling, and spectral in h. The mixed term uses k_xi k_zeta with the Nyquist
+wavenumbers set to 0 (the odd-derivative convention), d_xi^2 and d_zeta^2 use the full k^2.
+
+Why the nonlinear term is numpy and not a generated kernel: one step is 4 forward and 4 inverse 2D FFTs
+plus 4 pointwise evaluations of N; N is a handful of element-wise operations whose cost the bench
+measures as a small fraction of the step (`nonlinear_fraction` in bench/results.json), and generating it
+would change derive/codegen.py and the committed kernels another developer owns for a gain inside the noise.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .coefficients import D12Provider
+
+GL_NODES = 12
+GL_PANEL = 2.5e-3
+_X, _W = np.polynomial.legendre.leggauss(GL_NODES)
+
+
+def integrate_d12(d12: D12Provider, t0: float, t1: float) -> tuple[float, float]:
+    """int_t0^t1 D1, int_t0^t1 D2 by composite Gauss-Legendre (GL_NODES per panel <= GL_PANEL)."""
+    if t1 == t0:
+        return 0.0, 0.0
+    panels = max(1, math.ceil(abs(t1 - t0) / GL_PANEL - 1e-9))
+    edges = np.linspace(t0, t1, panels + 1)
+    half = 0.5 * (edges[1:] - edges[:-1])
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    nodes = mid[:, None] + half[:, None] * _X[None, :]
+    d1, d2 = d12.values(nodes)
+    w = half[:, None] * _W[None, :]
+    return float(np.sum(w * d1)), float(np.sum(w * d2))
+
+
+def wavenumbers(n: int, length: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """(k, k_odd) of an n-point periodic axis of the given length; k_odd has the Nyquist entry zeroed."""
+    k = 2 * np.pi * np.fft.fftfreq(n, d=length / n)
+    k_odd = k.copy()
+    if n % 2 == 0:
+        k_odd[n // 2] = 0.0
+    return k, k_odd
+
+
+class IFRK4:
+    """Lawson integrating-factor RK4, pseudo-spectral in space, for Eqs. (16)/(17) on [-1, 1)^2.
+
+    dim = 2: A of shape (n_xi, n_zeta); dim = 1: shape (rows, n_zeta), each row an independent zeta line
+    (D1, D2 ignored), as the 1D kernels do. tau of step k is tau0 + k dtau.
+    """
+
+    def __init__(
+        self,
+        A: np.ndarray,
+        dtau: float,
+        model: str,
+        dim: int,
+        sigma_c: float,
+        D: float,
+        beta_bar: float,
+        gamma_bar: float | None,
+        eps: float,
+        d12: D12Provider,
+        tau0: float = 0.0,
+    ):
+        if model not in ("cubic", "quintic"):
+            raise ValueError(f"model must be cubic or quintic, not {model!r}")
+        if dim not in (1, 2):
+            raise ValueError(f"dim must be 1 or 2, not {dim}")
+        A = np.asarray(A, dtype=np.complex128)
+        if A.ndim != 2:
+            raise ValueError("A must be a 2D array")
+        self.shape = A.shape
+        self.dtau, self.tau0, self.step = float(dtau), float(tau0), 0
+        self.model, self.dim = model, dim
+        self.sigma_c, self.D, self.beta_bar = float(sigma_c), float(D), float(beta_bar)
+        self.eg = float(eps) * float(gamma_bar or 0.0) if model == "quintic" else 0.0
+        self.d12 = d12
+        nx, nz = A.shape
+        kz, kz_odd = wavenumbers(nz)
+        self._base = (self.sigma_c - self.D * kz**2)[None, :] * np.ones((nx, 1))  # rate without D1, D2
+        if dim == 2:
+            kx, kx_odd = wavenumbers(nx)
+            self._kxx = (kx**2)[:, None] * np.ones((1, nz))
+            self._kxz = kx_odd[:, None] * kz_odd[None, :]
+        else:
+            self._kxx = self._kxz = None
+        self._axes = (0, 1) if dim == 2 else (1,)
+        self.Ahat = np.fft.fftn(A, axes=self._axes)
+        self._cache: tuple | None = None
+        self.nonlinear_seconds = 0.0
+
+    @property
+    def tau(self) -> float:
+        return self.tau0 + self.step * self.dtau
+
+    @property
+    def A(self) -> np.ndarray:
+        return np.fft.ifftn(self.Ahat, axes=self._axes)
+
+    def _N(self, Ahat: np.ndarray) -> np.ndarray:
+        a = np.fft.ifftn(Ahat, axes=self._axes)
+        s = a.real * a.real + a.imag * a.imag
+        g = self.beta_bar * s if self.eg == 0.0 else s * (self.beta_bar + self.eg * s)
+        return np.fft.fftn(a * g, axes=self._axes)
+
+    def _factors(self, t: float, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self.dim == 2:
+            a1, a2 = integrate_d12(self.d12, t, t + 0.5 * h)
+            b1, b2 = integrate_d12(self.d12, t + 0.5 * h, t + h)
+        else:
+            a1 = a2 = b1 = b2 = 0.0
+        key = (h, a1, a2, b1, b2)
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1]
+        half = 0.5 * h * self._base
+        if self.dim == 2:
+            L1 = half - self._kxx * a1 - self._kxz * a2
+            L2 = half - self._kxx * b1 - self._kxz * b2
+        else:
+            L1 = L2 = half
+        E1, E2 = np.exp(L1), np.exp(L2)
+        out = (E1, E2, E1 * E2)
+        self._cache = (key, out)
+        return out
+
+    def _step(self, u: np.ndarray, t: float, h: float) -> np.ndarray:
+        E1, E2, E = self._factors(t, h)
+        k1 = self._N(u)
+        k2 = self._N(E1 * (u + 0.5 * h * k1))
+        k3 = self._N(E1 * u + 0.5 * h * k2)
+        k4 = self._N(E * u + h * E2 * k3)
+        return E * u + (h / 6.0) * (E * k1 + 2.0 * E2 * (k2 + k3) + k4)
+
+    def _check(self, u: np.ndarray) -> None:
+        if not np.all(np.isfinite(u)):
+            raise FloatingPointError(f"IFRK4 field not finite at step {self.step} (tau = {self.tau:g})")
+
+    def advance(self, nsteps: int) -> None:
+        """nsteps IFRK4 steps of dtau; FloatingPointError if the field stops being finite."""
+        u = self.Ahat
+        for _ in range(int(nsteps)):
+            u = self._step(u, self.tau, self.dtau)
+            self.step += 1
+        self._check(u)
+        self.Ahat = u
+
+    def advance_graded(self, tau_end: float, dt_max: float, tau_ramp: float = 1.0, min_ratio: float = 0.01) -> int:
+        """IFRK4 to tau_end with graded steps dt = dt_max * clip(tau / tau_ramp, min_ratio, 1), the last
+        one shortened to land on tau_end; returns the number of steps.
+
+        Why graded: the paper scenes start with short waves decaying at rates up to D k^2 ~ 10^3 and
+        D1(tau) decaying on tau ~ 0.02; the linear part is integrated exactly, but the nonlinear products
+        of those fast-decaying modes are not unless dt * rate <~ 1. At time tau only modes with rate
+        <~ 1/tau are left, so dt proportional to tau keeps dt * rate bounded (the error then scales as
+        dt_max^4, see bench/report.md); after tau_ramp the step is dt_max. self.tau is not used here:
+        the time is tracked exactly in self.tau0 (self.step counts the steps)."""
+        t = self.tau
+        steps = 0
+        u = self.Ahat
+        while t < tau_end * (1 - 1e-14):
+            h = dt_max * min(1.0, max(min_ratio, t / tau_ramp))
+            h = min(h, tau_end - t)
+            u = self._step(u, t, h)
+            t += h
+            steps += 1
+        self._check(u)
+        self.Ahat = u
+        self.tau0, self.step = tau_end, 0
+        return steps
+
+
+def evaluate_on_grid(Ahat: np.ndarray, n_xi: int, n_zeta: int) -> np.ndarray:
+    """The trigonometric interpolant of a spectral field (coefficients from fftn on its own grid of
+    [-1, 1)^2) evaluated on the n_xi x n_zeta grid of the same box (exact separable DFT; the Nyquist
+    coefficient of an even axis is split evenly between +N/2 and -N/2 so the interpolant is symmetric)."""
+    Nx, Nz = Ahat.shape
+    c = Ahat / (Nx * Nz)
+
+    def matrix(N: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+        m = np.fft.fftfreq(N, d=1.0 / N)  # integer wavenumbers, -N/2 for the Nyquist one
+        x = 2.0 * np.arange(n) / n  # xi + 1: the phase origin of the grid
+        M = np.exp(1j * np.pi * np.outer(x, m))
+        if N % 2 == 0:  # Nyquist: (e^{-i pi N/2 x} + e^{+i pi N/2 x}) / 2
+            M[:, N // 2] = np.cos(np.pi * (N // 2) * x)
+        return M, m
+
+    Mx, _ = matrix(Nx, n_xi)
+    Mz, _ = matrix(Nz, n_zeta)
+    return Mx @ c @ Mz.T
