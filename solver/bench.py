@@ -663,6 +663,7 @@ def full(out: Path, log=print) -> dict:
     res["stability"] = stability_study(log=log)
     log("work-precision:")
     res["work_precision"] = bench_accuracy.work_precision(log=log)
+    res["spectral_profile"] = bench_accuracy.spectral_profile()
     log("2D -> 1D switch on the paper scenes:")
     res["switch"] = bench_accuracy.switch_study(log=log)
     res["wall_time_s"] = time.perf_counter() - t0

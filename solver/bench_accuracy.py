@@ -38,7 +38,9 @@ SCENES = {
     "band-demo": (
         6.0,
         "overridden coefficients (sigma_c = 5 > 0, beta_bar = -1): at tau = 6 the band forms"
-        " (max|A| goes from 0.016 at tau = 5 to 1.2 at tau = 6; at tau = 1.35 A is still 5e-6)",
+        " (max|A| goes from 0.016 at tau = 5 to 1.2 at tau = 6; at tau = 1.35 A is still 5e-6). The drawn sines"
+        " contain no xi-independent mode, so the growing ones are seeded by the nonlinear products and amplified by"
+        " about e^25: round-off is amplified as much, which bounds how well any reference can be converged",
     ),
 }
 N_REF, DT_REF = 128, 2.5e-3
@@ -273,6 +275,42 @@ def _brief(r: dict | None) -> dict | None:
 
 def work_precision(log=print) -> dict:
     return {name: _scene_study(name, log=log) for name in SCENES}
+
+
+def spectral_profile(sizes=(64, 100, 128), steps: int = 20, repeats: int = 5) -> dict:
+    """Where an IFRK4 step's time goes (the paper's nu0 = 0.26 quintic scene): the whole step against its
+    8 FFTs and its 4 pointwise nonlinear evaluations, timed separately on the same arrays, best of repeats.
+    This is the measurement behind evaluating N(A) with numpy rather than a generated kernel."""
+    sc, case = scene_case("paper-subcritical")
+    out = {}
+    for n in sizes:
+        A0 = initial_field(sc.initial, n, 2)
+        s = spectral.IFRK4(A0, 1e-3, case.model, 2, case.sigma_c, case.D, case.beta_bar, case.gamma_bar, case.eps,
+                           case.d12)  # fmt: skip
+        a = s.A
+        eg = s.eg
+
+        def pointwise(a=a, eg=eg, beta=s.beta_bar):
+            q = a.real * a.real + a.imag * a.imag
+            return a * (q * (beta + eg * q))
+
+        def ffts(a=a):
+            return np.fft.fftn(np.fft.ifftn(a))
+
+        def best(fn, k):
+            b = math.inf
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                for _ in range(k):
+                    fn()
+                b = min(b, (time.perf_counter() - t0) / k)
+            return b
+
+        step = best(lambda s=s: s.advance(1), steps)
+        nl = 4 * best(pointwise, steps)
+        ff = 4 * best(ffts, steps)
+        out[str(n)] = {"step_s": step, "fft_s": ff, "nonlinear_pointwise_s": nl, "nonlinear_fraction": nl / step}
+    return out
 
 
 # --- the 2D -> 1D switch on the paper scenes ---------------------------------------------------------------

@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 _STYLE = {
     "kernel": ("C0", "o", "paper's scheme: generated kernel (RK4 + FD)"),
@@ -27,6 +28,11 @@ def charts(res: dict, out: Path) -> list[Path]:
     return paths
 
 
+def _ticks(ax, ns) -> None:
+    ax.set_xticks(ns, [str(n) for n in ns])
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
 def _speed(sp: dict, path: Path) -> Path:
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     rows = sp["rows"]
@@ -41,9 +47,9 @@ def _speed(sp: dict, path: Path) -> Path:
         if name != "kernel":
             b.semilogx([p[0] for p in pts], [p[1]["ratio_to_kernel"] for p in pts], marker=m, color=c, label=label)
     a.set(xlabel="n (n x n grid)", ylabel="us per RK4 step", title=f"seconds per step, {sp['case']}")
-    a.set_xticks(ns, [str(n) for n in ns])
+    _ticks(a, ns)
     b.set(xlabel="n", ylabel="time / generated kernel's time", title="ratio to the generated kernel (same run)")
-    b.set_xticks(ns, [str(n) for n in ns])
+    _ticks(b, ns)
     for ax in (a, b):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
@@ -63,7 +69,8 @@ def _roofline(sp: dict, path: Path) -> Path:
     for i, r in enumerate(sp["rows"]):
         bw = r["bandwidth_bytes_per_s"] / 1e9
         c = f"C{i}"
-        ax.loglog(xs, [min(peak, x * bw) for x in xs], color=c, lw=0.8, ls="--")
+        knee = [xs[0], peak / bw, xs[1]]  # the ridge point: bandwidth-bound to its left, flop-bound to its right
+        ax.loglog(knee, [min(peak, x * bw) for x in knee], color=c, lw=0.8, ls="--")
         label = f"n = {r['n']}: {100 * r['roofline_fraction']:.0f}% of {bw:.0f} GB/s x {ai:.2f} flop/B"
         ax.loglog([ai], [r["kernel_flops_per_s"] / 1e9], "o", color=c, label=label)
     ax.set(xlabel="arithmetic intensity (flop / byte, counted from the generated code)", ylabel="GFLOP/s",
@@ -93,7 +100,7 @@ def _stability(st: dict, path: Path) -> Path:
     ax.plot([100], [1e-4], "*", color="C2", ms=14, label="the paper's setting (100 x 100)")
     ax.set(xlabel="n", ylabel="dtau_max", title=f"RK4 + FD stability, {st['case']}")
     ax.title.set_fontsize(8)
-    ax.set_xticks(ns, [str(n) for n in ns])
+    _ticks(ax, ns)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -165,13 +172,15 @@ def report(res: dict) -> str:
         f" py-pde {sp.get('pypde') or 'not installed'}.",
         f"Total bench time {res.get('wall_time_s', 0):.0f} s.",
         "",
+        *_summary(res),
         "## 1. Speed, side by side",
         "",
         f"Case: {sp['case']}; dtau = half the stability bound at each n; seconds per step = minimum over"
         " interleaved repetitions.",
         "",
         "| n | kernel us/step | numpy us/step | py-pde us/step | numpy / kernel | py-pde / kernel |"
-        " kernel updates/s (point-stage) | roofline fraction | max rel. diff vs kernel (numpy, py-pde) |",
+        " kernel updates/s (point-stage) | roofline fraction |"
+        " max rel. diff vs kernel after 20 steps (numpy, py-pde) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in sp["rows"]:
@@ -194,8 +203,12 @@ def report(res: dict) -> str:
         f" {sp['flops_probe']['flops_per_s'] / 1e9:.1f} GFLOP/s. Bandwidth at each n's footprint (4 complex n x n"
         " arrays), best of numpy add, copy, scale: "
         + ", ".join(f"n={r['n']}: {r['bandwidth_bytes_per_s'] / 1e9:.0f} GB/s" for r in sp["rows"])
-        + ". The kernel is bandwidth-bound at every n (intensity x bandwidth << flop ceiling), so the roofline"
-        " fraction is its fraction of the measured bandwidth.",
+        + ". The roofline min(flop ceiling, intensity x bandwidth) is set by "
+        + ", ".join(
+            f"n={r['n']}: {_bound(r, sp)} ({100 * r['bandwidth_fraction']:.0f}% of the bandwidth)" for r in sp["rows"]
+        )
+        + ": where the four arrays sit in L2 (n <= 100) the measured bandwidth times the intensity is above the"
+        " one-thread dgemm rate.",
         "",
         "py-pde: its own fixed-step RK4 (`RungeKuttaSolver(adaptive=False)`, numba backend) around a custom numba"
         " right-hand side with the stencils (18)-(20), the mixed term and the closed-form D1(tau), D2(tau) at each"
@@ -233,7 +246,34 @@ def report(res: dict) -> str:
         "",
         "## 3. Work-precision",
         "",
+        "Methods: the paper's scheme (classic RK4 + the central differences (18)-(20), the generated kernel, and"
+        " the numpy reference and py-pde on the same scheme) and the pseudo-spectral integrating-factor RK4 of"
+        " solver/spectral.py (Lawson IFRK4: the linear part, diagonal in Fourier space, integrated exactly with"
+        " the Gauss-Legendre integral of D1(tau), D2(tau) over each stage; the nonlinear part by RK4), with"
+        " uniform steps and with graded steps dt = dt_max clip(tau, 0.01, 1). Error = max |A - A_ref| / max|A_ref|"
+        " on the run's grid at the stated tau; wall time of the whole integration.",
+        "",
+        "Uniform IFRK4 steps lose their order on these scenes (the data start with short waves decaying at rates"
+        " up to D k^2 ~ 10^3 and, in the paper scene, D1(tau) decays on tau ~ 0.02: the linear part is exact, but"
+        " the nonlinear products of those fast modes need dt x rate <~ 1); steps graded in proportion to tau"
+        " restore fourth order, and that variant wins. The paper's scheme cannot use large steps anywhere: its"
+        " step is capped by the stability bound at every tau, where its time error is already negligible.",
+        "",
     ]
+    prof = res.get("spectral_profile")
+    if prof:
+        L += [
+            "Where an IFRK4 step goes (why its nonlinear term is numpy, not a generated kernel): "
+            + ", ".join(
+                f"n = {n}: step {1e3 * p['step_s']:.2f} ms, its 8 FFTs {1e3 * p['fft_s']:.2f} ms, the 4 pointwise"
+                f" nonlinear evaluations {1e3 * p['nonlinear_pointwise_s']:.3f} ms"
+                f" ({100 * p['nonlinear_fraction']:.0f}%)"
+                for n, p in prof.items()
+            )
+            + ". The rest is the complex multiply-adds of the stages and, with time-dependent D1, the stage"
+            " factors exp(Lambda).",
+            "",
+        ]
     for name, wp in res.get("work_precision", {}).items():
         ref, o, eq = wp["reference"], wp["orders"], wp["equal_accuracy"]
         L += [
@@ -268,9 +308,15 @@ def report(res: dict) -> str:
                       f" {p['wall_s']:.2f} s."]  # fmt: skip
         peers = [r for r in wp["runs"] if r["method"] in ("numpy", "pypde")]
         if peers:
-            L += ["", "Peers on the same scheme: " + "; ".join(
+            L += ["", "Peers on the same scheme (the same steps as the kernel; their difference from the kernel"
+                  " relative to the final max|A| and, in brackets, to the initial one): " + "; ".join(
                 f"{r['method']} n = {r['n']}: error {r['error']:.2e} in {r['wall_s']:.2f} s"
-                f" (vs kernel {r['max_rel_diff_vs_kernel']:.1e})" for r in peers) + "."]  # fmt: skip
+                f" (vs kernel {r['max_rel_diff_vs_kernel']:.1e} [{_f(r.get('max_diff_over_initial_max'), '.1e')}])"
+                for r in peers) + ". Round-off is amplified by the dynamics: the paper scene decays by 1e-13, so"
+                " differences of order 1e-16 of the initial field are large against the final one; band-demo grows"
+                " its bands from small seeds by about e^25."]  # fmt: skip
+        if eq.get("reference_floor"):
+            L += ["", f"Targets below 3 x the reference's accuracy ({eq['reference_floor']:.0e}) are not listed."]
         L.append("")
     sw = res.get("switch")
     if sw:
@@ -298,9 +344,72 @@ def report(res: dict) -> str:
     return "\n".join(L) + "\n"
 
 
+def _bound(r: dict, sp: dict) -> str:
+    return "the flop ceiling" if r["roofline_flops_per_s"] >= 0.999 * sp["flops_probe"]["flops_per_s"] else "bandwidth"
+
+
+def _summary(res: dict) -> list[str]:
+    """The figures the issue asks for, first."""
+    sp, st = res["speed"], res["stability"]
+    rows = {r["n"]: r for r in sp["rows"]}
+    L = ["## Summary", ""]
+    for n in (100, 256):
+        r = rows.get(n)
+        if not r:
+            continue
+        im = r["impls"]
+        pp = im.get("pypde")
+        L.append(
+            f"- n = {n}: generated kernel {im['kernel']['us_per_step']:.1f} us/step;"
+            f" {im['numpy']['ratio_to_kernel']:.1f}x faster than the numpy reference"
+            + (f", {pp['ratio_to_kernel']:.1f}x faster than py-pde" if pp else "")
+            + f"; {100 * r['roofline_fraction']:.0f}% of the roofline (bound by {_bound(r, sp)})."
+        )
+    p = next((r for r in st["rows"] if r["n"] == 100), None)
+    if p:
+        L.append(
+            f"- dtau_max at the paper's setting (100 x 100, nu0 = 0.20): predicted {p['predicted']:.4e} (worst stage,"
+            f" D1 = D1_0), observed {p['observed_frozen']:.4e} (D1 frozen at D1_0); {p['predicted_after_D1_decay']:.4e}"
+            f" once D1 has decayed, observed on the real run {_f(p.get('observed_time_dependent_run'), '.4e')}. The"
+            f" paper's dtau = 1e-4 is {'inside' if p['paper_dtau_inside'] else 'OUTSIDE'} the bound"
+            f" ({p['predicted'] / 1e-4:.2f}x margin)."
+        )
+    for name, wp in res.get("work_precision", {}).items():
+        first = next((t for t in wp["equal_accuracy"]["targets"] if t.get("spectral") and t.get("fd")), None)
+        if first:
+            fd, sp_ = first["fd"], first["spectral"]
+            L.append(
+                f"- {name} (tau = {wp['tau']:g}): at error {first['target']:.1e} the cheapest paper's-scheme run costs"
+                f" {fd['wall_s']:.3g} s (n = {fd['n']}), the best method ({sp_['method']}, n = {sp_['n']})"
+                f" {sp_['wall_s']:.3g} s: {first['fd_over_spectral_cost']:.0f}x less."
+            )
+    sw = res.get("switch", {})
+    for name in ("paper-supercritical", "paper-subcritical"):
+        r = sw.get(name)
+        if r:
+            L.append(
+                f"- 2D -> 1D switch on {name}: at tau = {_f(r['switch'].get('tau'), '.3g')}, saves"
+                f" {100 * r['time_saved_fraction']:.0f}% of the wall time; final field changed by"
+                f" {_f(r['final_max_abs_diff'], '.1e')} (tolerance {r['allowed']:.1e})."
+            )
+    return L + [""]
+
+
 def _run(r: dict | None) -> str:
     if r is None:
         return "not reached"
     return (
         f"{r['method']} n = {r['n']}, dt {r['dtau']:.3g}, {r['steps']} steps: {r['error']:.1e} in {r['wall_s']:.3g} s"
     )
+
+
+if __name__ == "__main__":  # pragma: no cover - `python -m shearband.solver.bench_report [bench/results.json]`
+    import json
+    import sys
+
+    src = Path(sys.argv[1] if len(sys.argv) > 1 else "bench/results.json")
+    res = json.loads(src.read_text())
+    res["charts"] = [str(p) for p in charts(res, src.parent)]
+    (src.parent / "report.md").write_text(report(res))
+    src.write_text(json.dumps(res, indent=1) + "\n")
+    print(f"wrote {src.parent / 'report.md'} and {len(res['charts'])} charts")

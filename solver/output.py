@@ -14,6 +14,8 @@ summary.json (format "shearband-run/1"):
                  includes tau = 0 and every requested time reached
     not_reached  requested snapshot times beyond where the run stopped
     notes        plain-language remarks (e.g. the derived sigma_c against the paper's claim)
+    model_reduction  the 2D -> 1D switch (solver/runner.py): criterion, switch_tol, enabled, switched, and
+                 where it switched: tau, step, xi_variation, xi_coupling_bound, a_scale, variant_after
 
 snapshot files fields/snap_<k>.npz: A (complex128, shape (n_xi, n_zeta), A[i, j] at xi = -1 + i h,
 zeta = -1 + j h), tau, step, xi, zeta, meta (the JSON of scene name, model, coefficients, h).

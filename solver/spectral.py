@@ -52,16 +52,31 @@ _X, _W = np.polynomial.legendre.leggauss(GL_NODES)
 
 def integrate_d12(d12: D12Provider, t0: float, t1: float) -> tuple[float, float]:
     """int_t0^t1 D1, int_t0^t1 D2 by composite Gauss-Legendre (GL_NODES per panel <= GL_PANEL)."""
-    if t1 == t0:
-        return 0.0, 0.0
-    panels = max(1, math.ceil(abs(t1 - t0) / GL_PANEL - 1e-9))
-    edges = np.linspace(t0, t1, panels + 1)
-    half = 0.5 * (edges[1:] - edges[:-1])
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    nodes = mid[:, None] + half[:, None] * _X[None, :]
-    d1, d2 = d12.values(nodes)
-    w = half[:, None] * _W[None, :]
-    return float(np.sum(w * d1)), float(np.sum(w * d2))
+    ((i1, i2),) = _integrals(d12, [(t0, t1)])
+    return i1, i2
+
+
+def _integrals(d12: D12Provider, intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """integrate_d12 over several intervals with one call of the provider."""
+    nodes, weights, owner = [], [], []
+    for k, (t0, t1) in enumerate(intervals):
+        if t1 == t0:
+            continue
+        panels = max(1, math.ceil(abs(t1 - t0) / GL_PANEL - 1e-9))
+        edges = np.linspace(t0, t1, panels + 1)
+        half = 0.5 * (edges[1:] - edges[:-1])
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        nodes.append((mid[:, None] + half[:, None] * _X[None, :]).ravel())
+        weights.append((half[:, None] * _W[None, :]).ravel())
+        owner.append(np.full(nodes[-1].size, k))
+    out = [(0.0, 0.0)] * len(intervals)
+    if not nodes:
+        return out
+    x, w, o = np.concatenate(nodes), np.concatenate(weights), np.concatenate(owner)
+    d1, d2 = d12.values(x)
+    s1 = np.bincount(o, weights=w * d1, minlength=len(intervals))
+    s2 = np.bincount(o, weights=w * d2, minlength=len(intervals))
+    return [(float(s1[k]), float(s2[k])) for k in range(len(intervals))]
 
 
 def wavenumbers(n: int, length: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
@@ -112,13 +127,14 @@ class IFRK4:
         self._base = (self.sigma_c - self.D * kz**2)[None, :] * np.ones((nx, 1))  # rate without D1, D2
         if dim == 2:
             kx, kx_odd = wavenumbers(nx)
-            self._kxx = (kx**2)[:, None] * np.ones((1, nz))
+            self._kx2 = kx**2
             self._kxz = kx_odd[:, None] * kz_odd[None, :]
         else:
-            self._kxx = self._kxz = None
+            self._kx2 = self._kxz = None
         self._axes = (0, 1) if dim == 2 else (1,)
         self.Ahat = np.fft.fftn(A, axes=self._axes)
         self._cache: tuple | None = None
+        self._base_h: tuple | None = None
         self.nonlinear_seconds = 0.0
 
     @property
@@ -137,20 +153,23 @@ class IFRK4:
 
     def _factors(self, t: float, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if self.dim == 2:
-            a1, a2 = integrate_d12(self.d12, t, t + 0.5 * h)
-            b1, b2 = integrate_d12(self.d12, t + 0.5 * h, t + h)
+            (a1, a2), (b1, b2) = _integrals(self.d12, [(t, t + 0.5 * h), (t + 0.5 * h, t + h)])
         else:
             a1 = a2 = b1 = b2 = 0.0
         key = (h, a1, a2, b1, b2)
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
-        half = 0.5 * h * self._base
-        if self.dim == 2:
-            L1 = half - self._kxx * a1 - self._kxz * a2
-            L2 = half - self._kxx * b1 - self._kxz * b2
-        else:
-            L1 = L2 = half
-        E1, E2 = np.exp(L1), np.exp(L2)
+        if self._base_h is None or self._base_h[0] != h:
+            self._base_h = (h, np.exp(0.5 * h * self._base))
+        base = self._base_h[1]
+
+        def factor(i1: float, i2: float) -> np.ndarray:
+            if self.dim == 1 or (i1 == 0.0 and i2 == 0.0):
+                return base
+            f = base * np.exp(-self._kx2 * i1)[:, None]  # the D1 part is separable: one exp per row
+            return f * np.exp(-self._kxz * i2) if i2 != 0.0 else f
+
+        E1, E2 = factor(a1, a2), factor(b1, b2)
         out = (E1, E2, E1 * E2)
         self._cache = (key, out)
         return out
