@@ -629,7 +629,7 @@ def stability_study(sizes=(16, 32, 64, 100, 128, 256, 512), quick: bool = False,
 def quick(tiny: bool = False, log=print) -> dict:
     """The quick figures: n = 100 kernel against numpy, roofline, the paper-setting dtau bound."""
     n = 32 if tiny else PAPER_N
-    sp = speed(sizes=(n,), target_s=0.005 if tiny else 0.08, repeats=2 if tiny else 5, with_pypde=False, log=log)
+    sp = speed(sizes=(n,), target_s=0.005 if tiny else 0.15, repeats=2 if tiny else 9, with_pypde=False, log=log)
     row = sp["rows"][0]
     st = stability_study(sizes=(n,), quick=True, log=log)["rows"][0]
     k, npy = row["impls"]["kernel"], row["impls"]["numpy"]
