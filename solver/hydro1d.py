@@ -40,12 +40,22 @@ Numerics
   solutions studied here the aliased tail is below round-off, see the N -> 2N convergence test.)
 * The mean density is the k = 0 coefficient of nu; its right-hand side is - i*0*FFT(nu w) = 0 exactly, so
   the total mass is conserved bit for bit.
-* Time stepping: classical explicit RK4.  At k = O(eps) all rates are small: the fastest are the sound
-  modes, |lambda| ~ c k_max, and the viscous / conductive rates ~ eta k_max^2 / nu.  They are not stiff
-  at the box sizes of interest (k_max = 2 pi M / L), so RK4 with dt = cfl * 2.5 / max|lambda| (the
-  RK4 stability region reaches ~2.8 on both the imaginary and the negative real axis) is stable, and the
-  slow dynamics (rates O(eps^2)) is integrated with a tiny relative error, O((sigma dt)^4).  max|lambda|
-  is taken from the numerical 4x4 linearisation over all retained modes.
+* Time stepping, two choices (``stepper``):
+  - "rk4" (default): classical explicit RK4.  At k = O(eps) the fastest rates are the sound modes,
+    |lambda| ~ c k_max, then the viscous / conductive ones ~ eta k_max^2 / nu (k_max = 2 pi M / L); RK4 with
+    dt = cfl * 2.5 / max|lambda| (its stability region reaches ~2.8 on the imaginary and the negative real
+    axis) is stable, and the slow O(eps^2) dynamics carries a relative error O((sigma dt)^4).  Right for
+    the paper's box L = 2/eps, where the slow rates are ~1e-3 and max|lambda| ~ 0.05-0.25.
+  - "etdrk4": exponential RK4 (Cox & Matthews 2002) with the exact propagator of the 4x4 linearisation at
+    phi_0 of every retained mode (phi-functions from one exponential of an augmented matrix, so exact
+    also for the singular k = 0 block).  For long boxes (L ~ 1e3-1e4, where the layering mode is unstable)
+    the growth rates are ~1e-8 against sound rates ~1e-2: RK4 would need ~1e8 steps.  The sound is then
+    integrated exactly and dt is limited by max|Re lambda| and by the nonlinearity.  Because the linear
+    part is that of phi_0, a strongly nonlinear state makes part of the sound stiffness explicit again;
+    by default (``adaptive``) the step is controlled by step doubling.  (A fixed large step produced a
+    spurious drifting layer in a saturation run, which the adaptive run does not show.)
+  Both are fourth order (tests measure the order).  max|lambda| is taken from the numerical 4x4
+  linearisation over all retained modes.
 
 Conventions of the outputs
 --------------------------
@@ -57,8 +67,8 @@ u' and theta.  The eigenvector used by ``eigen`` seeding is normalised so that i
 
 Public API: ``Hydro1DParams`` (``validate()`` raises ``Hydro1DParamError``, a ``ValueError``),
 ``simulate(params) -> Result`` (raises ``BlowUpError`` with the partial result attached),
-``Hydro1D`` (the model: ``rhs``, ``linear_matrix``, ``eigen``, ``slow_eigenmode``), and the
-transport / energy-balance helpers.  ``add_hydro1d_arguments`` / ``main_hydro1d`` serve the CLI.
+``Hydro1D`` (the model: ``rhs``, ``linear_matrix``, ``eigen``, ``slow_eigenmode``, ``slow_projector``), and
+the transport / energy-balance helpers.  ``add_hydro1d_arguments`` / ``main_hydro1d`` serve the CLI.
 """
 
 from __future__ import annotations

@@ -235,6 +235,39 @@ def test_slow_amplitude_filters_other_branches():
     assert res.slow_amplitude()[0] == pytest.approx(res.A[0], rel=1e-12)
 
 
+def test_long_box_layering_mode_is_unstable_and_saturates_supercritically():
+    """Short version of the direct-simulation check (full runs: see the report of issue 3's DNS).
+
+    nu0 = 0.5, theta0 = 1, eps = 0.01, L = 1.05 L_c (L_c = 3438.67): sigma = +1.92e-8 > 0, and the measured
+    cubic coefficient b of d ln|A|/dt = sigma + b |A|^2 (A = slow-mode density amplitude, two-amplitude
+    difference quotient after the slaved modes have adjusted) is negative, -7.8e-6 on its plateau (t ~ 1e7;
+    -7.6e-6 by t = 1e6 used here): supercritical."""
+    L = 3438.67 * 1.05
+    runs = {}
+    for a in (5e-3, 1e-2):
+        p = Hydro1DParams(
+            nu0=0.5,
+            theta0=1.0,
+            eps=0.01,
+            L=L,
+            N=16,
+            amplitude=a,
+            t_end=1e6,
+            output_every=1e5,
+            stepper="etdrk4",
+            adaptive=False,
+            dt=1000.0,
+        )
+        runs[a] = simulate(p)
+    sigma = runs[a].info["slow_eigenvalue"][0]
+    assert sigma == pytest.approx(1.9222e-8, rel=1e-3)
+    t = runs[a].t
+    rate = {a: np.gradient(np.log(np.abs(r.slow_amplitude())), t) for a, r in runs.items()}
+    a2 = {a: np.abs(r.slow_amplitude()) ** 2 for a, r in runs.items()}
+    b = (rate[1e-2] - rate[5e-3]) / (a2[1e-2] - a2[5e-3])
+    assert np.all((b[5:] < -6.5e-6) & (b[5:] > -8.5e-6))
+
+
 # ----------------------------------------------------------------------------------------------------
 # Convergence
 # ----------------------------------------------------------------------------------------------------
