@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.numeric_model (run `make derive`).
-# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 3e37843f492bea80c149dd7a00204b87fcc1cb115213c6cfe717deb5cf403c6f
+# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 15763670472c7639c8bf82b523676dd667a28e00cbbeb93e021dd7e92eaef269
 # SymPy 1.14.0
 """Numeric model of the linear theory."""
 
