@@ -33,7 +33,7 @@ bench: setup
 	$(BIN)/shearband bench
 
 lint: setup
-	$(BIN)/ruff check derive solver tests
+	$(BIN)/ruff check derive rundir solver hydro studies bench cli tests
 
 clean:
 	rm -rf $(VENV) build *.egg-info

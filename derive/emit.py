@@ -67,11 +67,8 @@ COEFFICIENT_INPUTS = (*MODEL_INPUTS, "coefficients.py", "multiscale.py")
 """... generated/coefficients.json and linear_survey.json."""
 HYBRID_INPUTS = (*COEFFICIENT_INPUTS, "hybrid.py")
 """... generated/hybrid.json."""
-DIRECT_INPUTS = (*COEFFICIENT_INPUTS, "direct_check.py")
-"""... generated/direct_check.json. The direct simulation it runs (solver/hydro1d.py) is not part of the
-fingerprint: tests/test_direct_check.py reruns the comparison live, so a change there is caught by a test."""
-REPORT_INPUTS = (*HYBRID_INPUTS, "direct_check.py", "report.py")
-"""... generated/derivation.md and coefficients.svg."""
+REPORT_INPUTS = (*HYBRID_INPUTS, "report.py", "studies/results/direct_check.json")
+"""... generated/derivation.md and coefficients.svg (the studies' committed results are data it reads)."""
 
 
 def inputs_digest(inputs: Sequence[str] | None = None) -> str:

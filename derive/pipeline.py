@@ -9,8 +9,8 @@ Stages, in order, each a function of the one before:
   6. coefficients   q_c, sigma_c, D-bar, beta-bar, gamma-bar (coefficients.py)
   7. emit           generated/model.py (numeric_model.py), generated/*.json (emit.py)
   8. hybrid         D-bar_1(tau), D-bar_2(tau) of Eq. (16)    (hybrid.py)
-  9. direct check   the expansion against solver/hydro1d.py   (direct_check.py)
- 10. report         generated/derivation.md, *.svg           (report.py)
+  9. report         generated/derivation.md, *.svg           (report.py)
+ 10. codegen        generated/tdgl_kernels*.pyx              (codegen.py)
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import coefficients, direct_check, emit, hybrid, numeric_model, report
+from . import coefficients, emit, hybrid, numeric_model, report
 
 GENERATED = Path(__file__).resolve().parent.parent / "generated"
 
@@ -41,8 +41,6 @@ def main(out: Path = GENERATED) -> None:
     stage("generated/hybrid.json")
     emit.write_json(out / "linear_survey.json", coefficients.linear_survey())
     stage("generated/linear_survey.json")
-    emit.write_json(out / "direct_check.json", direct_check.direct_check_document(), emit.DIRECT_INPUTS)
-    stage("generated/direct_check.json")
     report.write(out)
     stage("generated/derivation.md")
     from . import codegen  # the fused RK4 kernels of Eqs. (16)-(20)

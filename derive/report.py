@@ -13,8 +13,11 @@ from pathlib import Path
 import mpmath
 import sympy as sp
 
-from . import coefficients, direct_check, emit, homogeneous, hybrid, linear, multiscale
+from . import coefficients, emit, homogeneous, hybrid, linear, multiscale
 from . import hydrodynamics as hd
+
+STUDIES = Path(__file__).resolve().parent.parent / "studies" / "results"
+"""The committed results of the studies (data only: the derivation reads them, never their code)."""
 
 PAPER = {
     "unstable_at": "homogeneous state linearly unstable at nu0 = 0.20 and 0.26 (most unstable mode layering)",
@@ -116,42 +119,11 @@ def _orders_table() -> str:
     return "\n".join(rows) + f"\n\n{note}\n"
 
 
-def direct_svg(doc: dict) -> str:
-    """Measured nonlinear rate d ln|A|/dt - lambda against |A|^2, with the predicted c3 s + c5 s^2 (SVG text)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    plt.rcParams["svg.hashsalt"] = "shearband"
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, name in zip(axes, ("decay", "growth"), strict=True):
-        for c in (c for c in doc["cases"] if c["name"] == name):
-            s = c["series"]["abs_A_sq"]
-            ax.plot(s, c["series"]["excess_rate"], "o" if c["seed"] == "manifold" else "x", ms=3,
-                    label=f"direct, {c['seed']} seed, A0 = {c['A0']}")  # fmt: skip
-        c = next(c for c in doc["cases"] if c["name"] == name)
-        smax = max(max(x["series"]["abs_A_sq"]) for x in doc["cases"] if x["name"] == name)
-        grid = [smax * i / 50 for i in range(51)]
-        ax.plot(grid, [c["c3_predicted"] * x + c["c5_predicted"] * x * x for x in grid], "k-", lw=1.2,
-                label="expansion: c3 |A|^2 + c5 |A|^4")  # fmt: skip
-        ax.set_xlabel("|A|^2")
-        ax.set_ylabel("d ln|A|/dt - lambda  (units of t)")
-        ax.set_title(f"{name}: nu0 = {c['nu0']}, theta0 = {c['theta0']}, eps = {c['eps']}, q = {c['q']}")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    buf = io.StringIO()
-    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "shearband.derive.report"})
-    plt.close(fig)
-    return buf.getvalue()
-
-
 def _direct_section(doc: dict) -> list[str]:
     lines = [
-        "\n### Direct simulation of Eqs. (1)-(6) (solver/hydro1d.py, independent of derive/)\n",
-        (direct_check.__doc__ or "").split("\n\n", 1)[1].strip() + "\n",
-        "![direct check](direct_check.svg)\n",
+        "\n### Direct simulation of Eqs. (1)-(6) (hydro/hydro1d.py, independent of derive/)\n",
+        doc["description"].split("\n\n", 1)[1].strip() + "\n",
+        "![direct check](../studies/results/direct_check.svg)\n",
         "| case | seed | A0 | lambda (t) | c3 predicted | c3 measured | rel. error | c5 predicted | c5 measured |"
         " rel. error |",
         "|---|---|---|---|---|---|---|---|---|---|",
@@ -203,7 +175,7 @@ def report(generated: Path) -> str:
     """The Markdown text of generated/derivation.md."""
     doc = json.loads((generated / "coefficients.json").read_text())
     hyb = json.loads((generated / "hybrid.json").read_text())
-    direct = json.loads((generated / "direct_check.json").read_text())
+    direct = json.loads((STUDIES / "direct_check.json").read_text())
     survey = json.loads((generated / "linear_survey.json").read_text())
     table, cross = doc["table"], doc["crossings"]
     r_nu, r_u, r_w, r_th = hd.rhs()
@@ -325,11 +297,10 @@ def report(generated: Path) -> str:
 
 
 def write(generated: Path) -> list[Path]:
-    """Write derivation.md, coefficients.svg and direct_check.svg into ``generated``."""
+    """Write derivation.md and coefficients.svg into ``generated``."""
     doc = json.loads((generated / "coefficients.json").read_text())
     svg = generated / "coefficients.svg"
     svg.write_text(figure_svg(doc["table"], doc["crossings"]))
-    (generated / "direct_check.svg").write_text(direct_svg(json.loads((generated / "direct_check.json").read_text())))
     md = generated / "derivation.md"
     md.write_text(report(generated))
-    return [md, svg, generated / "direct_check.svg"]
+    return [md, svg]

@@ -11,7 +11,7 @@ from shearband.solver import linear_theory, state
 
 
 def run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "shearband.solver.cli", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "shearband.cli.main", *args], capture_output=True, text=True)
 
 
 def test_transport_prints_the_six_table1_keys_as_json():

@@ -11,8 +11,8 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 
-from . import __version__, linear_theory, state
-from .state import ParameterError
+from shearband.solver import __version__, linear_theory, state
+from shearband.solver.state import ParameterError
 
 EXIT_USAGE = 2
 
@@ -109,7 +109,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     """`shearband run SCENE [--out DIR] [--set KEY=VALUE ...] [--force]` (solver/runner.py)."""
 
     def run(args: argparse.Namespace) -> None:
-        from . import runner
+        from shearband.solver import runner
 
         runner.cli(args)
 
@@ -123,7 +123,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 def _add_hydro1d(sub: argparse._SubParsersAction) -> None:
     """`shearband hydro1d ...`: the direct simulation of the full 1D equations (solver/hydro1d.py)."""
-    from . import hydro1d
+    from shearband.hydro import hydro1d
 
     h = sub.add_parser("hydro1d", help="direct simulation of the full 1D (layering) hydrodynamics, Eqs. (1)-(6)")
     hydro1d.add_hydro1d_arguments(h)
@@ -140,7 +140,7 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     """`shearband bench [--quick] [--json] [--out DIR]` (solver/bench.py)."""
 
     def bench(args: argparse.Namespace) -> None:
-        from . import bench as b
+        from shearband.bench import speed as b
 
         b.cli(args)
 

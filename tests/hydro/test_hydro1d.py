@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from shearband.solver.hydro1d import (
+from shearband.hydro.hydro1d import (
     BlowUpError,
     Hydro1D,
     Hydro1DParamError,

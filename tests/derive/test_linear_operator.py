@@ -1,6 +1,6 @@
 """The project's symbolic linear operator against an independent finite-difference linearisation.
 
-The reference (tests/hydro_reference.py) is the full nonlinear right-hand side of Eqs. (1)-(6) with Table 1,
+The reference (tests/references/hydrodynamics.py) is the full nonlinear right-hand side of Eqs. (1)-(6) with Table 1,
 written from the paper alone, evaluated pseudo-spectrally on a periodic grid in the sheared frame at t = 0.
 Its Jacobian on a single Fourier mode exp(i k.r) (component order nu, u, w, theta) is compared with
 `shearband.generated.model.operator(nu0, e, theta0, eps, kx, ky)`.
@@ -22,14 +22,11 @@ Spectrum found at kx = 0 (layering modes), documented and pinned below:
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import hydro_reference as ref  # noqa: E402
+from tests.references import hydrodynamics as ref
 
 RTOL = 1e-6
 NU0S = [0.1, 0.2, 0.26, 0.4, 0.55]

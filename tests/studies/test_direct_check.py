@@ -5,7 +5,7 @@ import dataclasses
 import pytest
 import sympy as sp
 
-from shearband.derive import direct_check
+from shearband.studies import direct_check
 
 
 def case(name: str, **kw) -> direct_check.Case:

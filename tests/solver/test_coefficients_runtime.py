@@ -33,6 +33,6 @@ def test_nonlinear_coefficients_outside_the_table_are_null_with_a_reason():
 
 
 def test_hydro1d_command_refuses_bad_density_with_one_line():
-    out = subprocess.run([sys.executable, "-m", "shearband.solver.cli", "hydro1d", "--nu0", "0.8"],
+    out = subprocess.run([sys.executable, "-m", "shearband.cli.main", "hydro1d", "--nu0", "0.8"],
                          capture_output=True, text=True)  # fmt: skip
     assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "nu0" in out.stderr

@@ -47,11 +47,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import kernels, reference
-from .coefficients import ClosedFormD12, ConstantD12, D12Provider
-from .initial import initial_field
-from .scene import InitialSpec, Scene, load, resolve_coefficients
-from .stepper import RK4_REAL_LIMIT, BlowUp, Stepper, stability
+from shearband.solver import kernels, reference
+from shearband.solver.coefficients import ClosedFormD12, ConstantD12, D12Provider
+from shearband.solver.initial import initial_field
+from shearband.solver.scene import InitialSpec, Scene, load, resolve_coefficients
+from shearband.solver.stepper import RK4_REAL_LIMIT, BlowUp, Stepper, stability
 
 SIZES = (64, 100, 256, 512)
 PAPER_N, PAPER_DTAU, TAU_CHECK = 100, 1e-4, 1.35
@@ -653,7 +653,7 @@ def quick(tiny: bool = False, log=print) -> dict:
 
 
 def full(out: Path, log=print) -> dict:
-    from . import bench_accuracy
+    from . import accuracy as bench_accuracy
 
     t0 = time.perf_counter()
     res: dict = {"format": "shearband-bench/1", "machine": machine_info()}
@@ -669,7 +669,7 @@ def full(out: Path, log=print) -> dict:
     res["wall_time_s"] = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
-    from . import bench_report
+    from . import report as bench_report
 
     res["charts"] = [str(p) for p in bench_report.charts(res, out)]
     (out / "report.md").write_text(bench_report.report(res))

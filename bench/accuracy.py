@@ -27,10 +27,11 @@ import time
 
 import numpy as np
 
-from . import spectral
-from .bench import SOURCE_ROOT, Case, KernelImpl, NumpyImpl, PyPDEImpl, pypde_available, scene_case
-from .initial import initial_field
-from .scene import Scene, load, with_overrides
+from shearband.solver import spectral
+from shearband.solver.initial import initial_field
+from shearband.solver.scene import Scene, load, with_overrides
+
+from .speed import SOURCE_ROOT, Case, KernelImpl, NumpyImpl, PyPDEImpl, pypde_available, scene_case
 
 SCENES = {
     # name: (tau at which errors are measured, why)

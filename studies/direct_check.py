@@ -14,13 +14,14 @@ where the long-wave instability lives and the gap is fine).
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 
 import mpmath
 import numpy as np
 import sympy as sp
 
-from . import multiscale
+from shearband.derive import multiscale
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ def manifold_fields(ex: multiscale.Expansion, case: Case, L: float) -> np.ndarra
 
 def run(case: Case) -> dict[str, object]:
     """Simulate the case and fit the measured nonlinear rate."""
-    from shearband.solver import hydro1d
+    from shearband.hydro import hydro1d
 
     ex = expansion(case)
     lam, c3, c5 = (float(mpmath.re(x)) for x in (ex.lam, ex.c[1], ex.c[2]))
@@ -133,3 +134,34 @@ def direct_check_document() -> dict[str, object]:
         return x
 
     return {"description": (__doc__ or "").strip(), "cases": [rnd(run(c)) for c in CASES]}
+
+
+def direct_svg(doc: dict) -> str:
+    """Measured nonlinear rate d ln|A|/dt - lambda against |A|^2, with the predicted c3 s + c5 s^2 (SVG text)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams["svg.hashsalt"] = "shearband"
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, name in zip(axes, ("decay", "growth"), strict=True):
+        for c in (c for c in doc["cases"] if c["name"] == name):
+            s = c["series"]["abs_A_sq"]
+            ax.plot(s, c["series"]["excess_rate"], "o" if c["seed"] == "manifold" else "x", ms=3,
+                    label=f"direct, {c['seed']} seed, A0 = {c['A0']}")  # fmt: skip
+        c = next(c for c in doc["cases"] if c["name"] == name)
+        smax = max(max(x["series"]["abs_A_sq"]) for x in doc["cases"] if x["name"] == name)
+        grid = [smax * i / 50 for i in range(51)]
+        ax.plot(grid, [c["c3_predicted"] * x + c["c5_predicted"] * x * x for x in grid], "k-", lw=1.2,
+                label="expansion: c3 |A|^2 + c5 |A|^4")  # fmt: skip
+        ax.set_xlabel("|A|^2")
+        ax.set_ylabel("d ln|A|/dt - lambda  (units of t)")
+        ax.set_title(f"{name}: nu0 = {c['nu0']}, theta0 = {c['theta0']}, eps = {c['eps']}, q = {c['q']}")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "shearband.studies.direct_check"})
+    plt.close(fig)
+    return buf.getvalue()

@@ -6,11 +6,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shearband.solver import cli, coefficients, initial, runner
+from shearband.cli import main as cli
+from shearband.solver import coefficients, initial, runner
 from shearband.solver.scene import SETTABLE, SceneError, from_dict, load, parse_sets, resolve_coefficients
 from shearband.solver.stepper import BlowUp, StabilityError
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
 SCENE_FILES = sorted(SCENES.glob("*.toml"))
 EXPLICIT = {"sigma_c": 2.0, "D": 0.1, "beta_bar": -1.0, "gamma_bar": -10.0, "D1": 0.05, "D2": 0.02}
 

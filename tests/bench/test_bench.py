@@ -13,7 +13,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from shearband.solver import bench, spectral
+from shearband.bench import speed as bench
+from shearband.solver import spectral
 from shearband.solver.coefficients import ConstantD12
 from shearband.solver.initial import initial_field
 
@@ -126,7 +127,7 @@ def test_spectral_method_converges_at_fourth_order_on_the_paper_scene():
 
 def _bench_cli(*args, env=None):
     e = {**os.environ, **(env or {})}
-    return subprocess.run([sys.executable, "-m", "shearband.solver.cli", "bench", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "shearband.cli.main", "bench", *args], capture_output=True,
                           text=True, env=e, timeout=120)  # fmt: skip
 
 

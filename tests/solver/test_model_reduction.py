@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from shearband.solver import output, runner
-from shearband.solver.bench_accuracy import shortened_scene
+from shearband.bench.accuracy import shortened_scene
 
 TOL = 1e-4  # larger than the default, so that the shortened runs switch early
 

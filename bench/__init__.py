@@ -1,0 +1,1 @@
+"""`make bench`: speed against accuracy of the solvers, measured side by side in one process."""

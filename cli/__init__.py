@@ -1,0 +1,1 @@
+"""The `shearband` command line."""

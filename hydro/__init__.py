@@ -1,0 +1,1 @@
+"""Direct simulation of the full granular hydrodynamics, Eqs. (1)-(6): the ground truth the TDGL answers to."""
