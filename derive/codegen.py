@@ -37,6 +37,7 @@ RK4 with four arrays A, U1, U2, ACC (no temporaries), stage times tau, tau + dta
 
 from __future__ import annotations
 
+import ast
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -309,6 +310,54 @@ def point_body(low: Lowered, kind: str) -> PointBody:
     return PointBody(tuple(loads), tuple(lines), tuple(temps), tuple(scalars))
 
 
+class _Flops(ast.NodeVisitor):
+    """Floating-point +, -, *, / of one printed statement (index arithmetic inside [] excluded)."""
+
+    def __init__(self) -> None:
+        self.n = 0
+
+    def visit_BinOp(self, node: ast.BinOp) -> None:
+        if isinstance(node.op, ast.Add | ast.Sub | ast.Mult | ast.Div):
+            self.n += 1
+        self.generic_visit(node)
+
+    def visit_Subscript(self, node: ast.Subscript) -> None:
+        return
+
+
+_GRID_OF = {"Um": "U", "U0": "U", "Up": "U", "A0": "A", "N0": "N", "C0": "C", "O0": "O"}
+
+
+def stage_counts(variant: str, kind: str) -> dict[str, object]:
+    """Per grid point of one stage pass of the interior loop: flops, element loads and stores, the grid
+    arrays read and written, and the compulsory bytes (16 B per complex array read or written)."""
+    model, dim = variant[:-2], int(variant[-2])
+    body = point_body(lower(model, dim), kind)
+    flops, stores, written = 0, 0, set()
+    for line in body.lines:
+        target, value = (part.strip() for part in line.split("=", 1))
+        counter = _Flops()
+        counter.visit(ast.parse(value, mode="eval"))
+        flops += counter.n
+        if "[" in target:
+            stores += 1
+            written.add(_GRID_OF[target.split("[")[0]])
+    read = {_GRID_OF[element.split("[")[0]] for _, element in body.loads}
+    return {
+        "flops": flops,
+        "element_loads": len(body.loads),
+        "element_stores": stores,
+        "arrays_read": sorted(read),
+        "arrays_written": sorted(written),
+        "bytes": 16 * (len(read) + len(written)),
+    }
+
+
+def kernel_counts() -> dict[str, dict[str, dict[str, object]]]:
+    """{variant: {stage kind: stage_counts}}: the kernel facts the benchmark's roofline uses."""
+    return {v: {k: stage_counts(v, k) for k in STAGE_KINDS} for v in VARIANTS}
+
+
 # --- templates: loop skeleton only ------------------------------------------------------------------------
 _MODULE_DOC = """\
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
@@ -331,6 +380,7 @@ cdef extern from *:
 VARIANTS = {variants_tuple}
 SYMPY_VERSION = "{sympy}"
 INPUT_DIGEST = "{digest}"
+COUNTS = {counts}
 """
 
 _AVX2_DOC = """\
@@ -517,6 +567,7 @@ def kernel_source() -> str:
             variants_tuple=repr(VARIANTS),
             sympy=sp.__version__,
             digest=inputs_digest(),
+            counts=repr(kernel_counts()),
         ),
     ]
     for v in VARIANTS:

@@ -1,10 +1,14 @@
-"""Linear TDGL coefficients q_c, sigma_c, D-bar over nu_0, evaluated to 30 digits.
+"""TDGL coefficients over nu_0 in the paper's box: q_c, sigma_c, D-bar, c3, c5, evaluated to 30 digits.
 
 Box and mode rule: zeta = eps y in [-1, 1) (the Lees-Edwards cell of height L = 2d/eps), so
 admissible layering modes are q = n pi, n >= 1; q_c is the one with the largest sigma(q).
 sigma_c = sigma(q_c); D-bar = -sigma''(q_c)/2, the O(q^2) coefficient about q_c. The paper's
 Eq. (10) has no first-derivative term, which is exact only where sigma'(q_c) = 0; we report
 sigma'(q_c) as `dsigma_dq` so the size of the dropped term is visible.
+
+c3, c5 are the coefficients of the density amplitude A of the critical mode in units of tau,
+dA/dtau = sigma_c A + D d_zeta^2 A + c3 |A|^2 A + c5 |A|^4 A; beta_bar = eps c3 and gamma_bar = eps c5
+are the paper's rescaled ones (amplitude A / eps^(1/2)), tabulated at the paper's eps = EPS_PAPER.
 """
 
 from __future__ import annotations
@@ -20,7 +24,9 @@ from .hydrodynamics import theta0
 
 DPS = 30
 EPS_PAIR = (mpmath.mpf("1e-3"), mpmath.mpf("1e-4"))
-"""beta-bar, gamma-bar are c3/eps^2, c5/eps^2 at these eps, extrapolated to eps -> 0 (error O(eps^2))."""
+"""c3, c5 are c3(eps)/eps^2, c5(eps)/eps^2 (units-of-t coefficients) at these eps, extrapolated to eps -> 0."""
+EPS_PAPER = 0.01
+"""The paper's eps, at which the table's beta_bar = eps c3 and gamma_bar = eps c5 are given."""
 GAP_FACTOR = 3
 """gap_ok: every slaved slow mode decays at least GAP_FACTOR times faster than |sigma_c|."""
 N_MODES = 8
@@ -105,7 +111,7 @@ def _slaved_slow_rates(ex: multiscale.Expansion, eps_value: mpmath.mpf) -> dict[
 
 @cache
 def nonlinear(nu_value: object, theta_value: object) -> dict[str, object]:
-    """beta_bar, gamma_bar (eps -> 0), their eps-error estimate, and the spectral-gap test."""
+    """c3, c5 (eps -> 0, units of tau), their eps-error estimate, beta_bar, gamma_bar at EPS_PAPER, the gap test."""
     vals = []
     with mpmath.workdps(DPS):
         for eps_value in EPS_PAIR:
@@ -122,10 +128,12 @@ def nonlinear(nu_value: object, theta_value: object) -> dict[str, object]:
         slowest = max(rates, key=lambda k: rates[k])
         gap = rates[slowest] / float(sigma_c) if sigma_c < 0 else -rates[slowest] / float(sigma_c)
         return {
-            "beta_bar": _f(b0),
-            "gamma_bar": _f(g0),
-            "beta_bar_eps_error": _f(abs(b0 - beta[1])),
-            "gamma_bar_eps_error": _f(abs(g0 - gamma[1])),
+            "c3": _f(b0),
+            "c5": _f(g0),
+            "c3_eps_error": _f(abs(b0 - beta[1])),
+            "c5_eps_error": _f(abs(g0 - gamma[1])),
+            "beta_bar": _f(EPS_PAPER * b0),
+            "gamma_bar": _f(EPS_PAPER * g0),
             "slaved_slow_rates": rates,
             "gap_ratio": _f(mpmath.mpf(gap)),
             "gap_ok": bool(gap >= GAP_FACTOR and rates[slowest] < 0),
@@ -160,7 +168,7 @@ def _sign_changes(f: Callable[[mpmath.mpf], mpmath.mpf], lo: float, hi: float, s
 
 
 def crossings(theta_value: sp.Expr = sp.S.One) -> dict[str, object]:
-    """nu0 in CROSSING_RANGE where sigma_c and the long-wave coefficient sigma''(0)/2 change sign."""
+    """nu0 in CROSSING_RANGE where sigma_c, the long-wave coefficient sigma''(0)/2, c3 and c5 change sign."""
     th = mpmath.mpf(sp.N(theta_value, DPS))
     _, _, d2s = _slow_rate_functions()
 
@@ -176,8 +184,8 @@ def crossings(theta_value: sp.Expr = sp.S.One) -> dict[str, object]:
     return {
         "sigma_c": _sign_changes(sigma_c, *CROSSING_RANGE),
         "long_wave_sigma2": _sign_changes(long_wave, *CROSSING_RANGE),
-        "beta_bar": _sign_changes(coefficient("beta_bar"), *CROSSING_RANGE),
-        "gamma_bar": _sign_changes(coefficient("gamma_bar"), *CROSSING_RANGE),
+        "c3": _sign_changes(coefficient("c3"), *CROSSING_RANGE),
+        "c5": _sign_changes(coefficient("c5"), *CROSSING_RANGE),
     }
 
 
@@ -197,10 +205,11 @@ def conventions() -> dict[str, str]:
         "D": "-sigma''(q_c)/2; dsigma_dq = sigma'(q_c) is the first-derivative term Eq. (10) omits",
         "normalisation": "right kernel vectors R: shear mode (0,1,0,0), pressure-balanced mode "
         "(-p, 0, 0, theta0 p'); left vectors Lk dual, Lk R = 1",
-        "beta_bar, gamma_bar": "coefficients of A|A|^2 and A|A|^4 in dA/dtau for A the density amplitude of the "
-        "q_c mode (r[0] = 1): lim eps->0 of c3/eps^2 and c5/eps^2 from the amplitude expansion (multiscale.py), "
-        "Richardson-extrapolated from eps = 1e-3, 1e-4; the paper's rescaled A-bar = A/eps^(1/2) would carry "
-        "eps*beta_bar and eps*gamma_bar",
+        "c3, c5": "coefficients of A|A|^2 and A|A|^4 in dA/dtau for A the density amplitude of the q_c mode "
+        "(r[0] = 1): lim eps->0 of c3(eps)/eps^2 and c5(eps)/eps^2, the units-of-t coefficients of the amplitude "
+        "expansion (multiscale.py), Richardson-extrapolated from eps = 1e-3, 1e-4",
+        "beta_bar, gamma_bar": f"the paper's rescaled coefficients of Eqs. (11), (12), (16), (17) (amplitude "
+        f"A/eps^(1/2)): beta_bar = eps c3, gamma_bar = eps c5, given at eps = {EPS_PAPER}",
         "gap_ok": f"every slaved slow mode (slaved_slow_rates, units of tau) decays >= {GAP_FACTOR} x faster "
         "than |sigma_c| (gap_ratio = slowest slaved rate / sigma_c)",
         "precision": "evaluated with mpmath at 30 digits, stored rounded to 15 significant digits",
@@ -211,6 +220,7 @@ def coefficients_document() -> dict[str, object]:
     """Everything in generated/coefficients.json."""
     return {
         "conventions": conventions(),
+        "eps": EPS_PAPER,
         "table": [row(v) for v in NU_TABLE],
         "crossings": crossings(),
     }
@@ -247,7 +257,7 @@ def linear_survey() -> dict[str, object]:
                     *CROSSING_RANGE,
                 ),
                 "nonlinear_signs": {
-                    str(float(v)): {k: nonlinear(v, th)[k] for k in ("beta_bar", "gamma_bar", "gap_ok")}
+                    str(float(v)): {k: nonlinear(v, th)[k] for k in ("c3", "c5", "gap_ok")}
                     for v in SIGN_SURVEY
                 },
                 "critical_box_eps_L": boxes,

@@ -48,7 +48,7 @@ def theta0_value(nu_value: float, e_value: float, eps_value: float, digits: int 
     transport.check_nu(nu_value)
     transport.check_e(e_value)
     if e_value == 1:
-        raise transport.ParameterError("e = 1 has no steady homogeneous shear state (theta_0 diverges)")
+        raise transport.RangeError("e = 1 has no steady homogeneous shear state (theta_0 diverges)")
     x, r = sp.nsimplify(nu_value), sp.nsimplify(e_value)
     t = transport.table1(x, r)
     expr = theta0_of_e().subs(
@@ -67,7 +67,7 @@ def e_value(nu_value: float, theta0_val: float, eps_value: float, digits: int = 
     """The restitution coefficient e in (0, 1) that makes theta_0 the steady temperature."""
     transport.check_nu(nu_value)
     if theta0_val <= 0:
-        raise transport.ParameterError(f"theta0 = {theta0_val} must be > 0")
+        raise transport.RangeError(f"theta0 = {theta0_val} must be > 0")
     with mpmath.workdps(digits + 10):
         x = mpmath.mpf(sp.nsimplify(nu_value).evalf(digits + 10))
         r = sp.Symbol("r")
@@ -80,7 +80,7 @@ def e_value(nu_value: float, theta0_val: float, eps_value: float, digits: int = 
             return 1 - rr**2 - c * eta(rr)
 
         if f(mpmath.mpf("1e-9")) <= 0:
-            raise transport.ParameterError(
+            raise transport.RangeError(
                 f"no e in (0, 1] gives theta0 = {theta0_val} at eps = {eps_value}: theta0 must be larger"
             )
         start = mpmath.sqrt(1 - c * eta(mpmath.mpf(1)))  # one fixed-point step from e = 1

@@ -108,13 +108,61 @@ def coefficients_at(nu_value: sp.Rational, theta_value: sp.Expr, q_c: sp.Expr) -
         }
 
 
+TAU, EPS, S0_, SIGMA_C, D_T_, Q_C, Q_XI_ = sp.symbols("tau eps S0 sigma_c D_T q_c q_xi", real=True)
+"""Arguments of the emitted closed form (generated/hybrid.py)."""
+
+
+def log_weight_expr() -> sp.Expr:
+    """ln a(tau) of H2: the integral of sigma_NL(q(s)) - sigma_c along q(s) = (q_xi, q_c - s q_xi / eps)."""
+    s = sp.Symbol("s", real=True)
+    rate = S0_ - D_T_ * (Q_XI_**2 + (Q_C - s * Q_XI_ / EPS) ** 2) - SIGMA_C
+    return sp.expand(sp.integrate(rate, (s, 0, TAU)))
+
+
 def log_weight(tau: sp.Expr, eps_value: sp.Expr, c: dict[str, float], q_c: sp.Expr) -> sp.Expr:
-    """ln a(tau) of H2, in closed form."""
-    qx = Q_XI
+    """ln a(tau) of H2 at numbers (the constants c of one hybrid.json row)."""
+    return log_weight_expr().subs(
+        {TAU: tau, EPS: eps_value, S0_: c["S0"], SIGMA_C: c["sigma_c"], D_T_: c["D_T"], Q_C: q_c, Q_XI_: Q_XI}
+    )
+
+
+def _evaluation_form() -> tuple[sp.Expr, sp.Expr]:
+    """(lin, ln a) in the order the runtime evaluates it: lin tau + c2 tau^2 - c3 tau^3, lin the tau^1 coefficient.
+
+    Unevaluated products keep the printed order (and so the floating-point rounding) fixed; the form is
+    checked equal to :func:`log_weight_expr`.
+    """
+    lin = sp.Symbol("lin", real=True)
+    lin_expr = sp.Add(S0_, -SIGMA_C, -D_T_ * sp.Add(Q_XI_**2, Q_C**2, evaluate=False), evaluate=False)
+    t2 = sp.Mul(D_T_, Q_C, Q_XI_, TAU**2, sp.Pow(EPS, -1, evaluate=False), evaluate=False)
+    t3 = sp.Mul(D_T_, Q_XI_**2, TAU**3, sp.Pow(sp.Mul(3, EPS**2, evaluate=False), -1, evaluate=False), evaluate=False)
+    form = sp.Add(sp.Mul(lin, TAU, evaluate=False), t2, sp.Mul(-1, t3, evaluate=False), evaluate=False)
+    if sp.expand(form.subs(lin, lin_expr) - log_weight_expr()) != 0:
+        raise RuntimeError("the printed form of ln a differs from its derivation")
+    return lin_expr, form
+
+
+def source() -> str:
+    """generated/hybrid.py: D-bar_1(tau), D-bar_2(tau) of H1-H3 as numpy code, printed from log_weight_expr."""
+    from sympy.printing.numpy import NumPyPrinter
+
+    from . import emit
+
+    printer = NumPyPrinter({"fully_qualified_modules": False, "order": "none"})
+    lin_expr, form = _evaluation_form()
+    args = "tau, eps, S0, sigma_c, D_T, q_c, q_xi"
     return (
-        (c["S0"] - c["sigma_c"] - c["D_T"] * (qx**2 + q_c**2)) * tau
-        + c["D_T"] * q_c * qx * tau**2 / eps_value
-        - c["D_T"] * qx**2 * tau**3 / (3 * eps_value**2)
+        emit.header("shearband.derive.hybrid", inputs=emit.HYBRID_INPUTS)
+        + '"""D-bar_1(tau), D-bar_2(tau) of Eq. (16) under assumptions H1-H3 (derive/hybrid.py); tau units."""\n\n'
+        + "from numpy import exp\n\n\n"
+        + f"def log_weight({args}):\n"
+        + '    """ln a(tau), the weight of the oblique part with a(0) = 1 (floats or arrays)."""\n'
+        + f"    lin = {printer.doprint(lin_expr)}\n"
+        + f"    return {printer.doprint(form)}\n\n\n"
+        + f"def d12({args}, D1_0, D2_0):\n"
+        + '    """(D1, D2) = (D1_0, D2_0) a(tau)."""\n'
+        + f"    a = exp(log_weight({args}))\n"
+        + "    return D1_0 * a, D2_0 * a\n"
     )
 
 

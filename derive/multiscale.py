@@ -16,10 +16,11 @@ condition fixing c3 (Eq. (10)); degree 4 the next corrections, degree 5 at h = 1
 the slaved slow rates); the amplitude is defined by l . phi_mn = 0 for h = 1, m + n > 1, with
 l the left (adjoint) eigenvector, l . r = 1, and r normalised to unit density component.
 
-Scalings of the paper: with tau = eps^2 t, A-bar = A / eps^(1/2) turns (*) into
-dA-bar/dtau = sigma_c A-bar + beta-bar A-bar |A-bar|^2 + eps gamma-bar A-bar |A-bar|^4 with
-beta-bar = c3 / eps and gamma-bar = c5 / eps^2 (c3, c5 in units of t). The expansion is done at
-finite eps with 30-digit arithmetic; :func:`scaled_coefficients` extrapolates eps -> 0.
+Here lambda, c3(eps), c5(eps) are in units of t. In units of tau = eps^2 t the density amplitude obeys
+dA/dtau = sigma_c A + c3 |A|^2 A + c5 |A|^4 A with c3 = c3(eps)/eps^2, c5 = c5(eps)/eps^2, both O(1) as
+eps -> 0; the paper's rescaled amplitude A / eps^(1/2) carries beta_bar = eps c3 and gamma_bar = eps c5
+(Eqs. (11), (12)). The expansion is done at finite eps with 30-digit arithmetic; derive/coefficients.py
+extrapolates eps -> 0.
 
 The nonlinear terms are not expanded by hand: the SymPy right-hand side of Eqs. (1)-(3) is
 evaluated over truncated power series in (A, conj(A)) (:class:`Series`), so every product,

@@ -6,9 +6,9 @@ Stages, in order, each a function of the one before:
   3. homogeneous    phi_0 and its energy balance             (homogeneous.py)
   4. linear         L(k, eps), long-wave orders, slow modes  (linear.py)
   5. multiscale     the amplitude expansion, c3 and c5       (multiscale.py)
-  6. coefficients   q_c, sigma_c, D-bar, beta-bar, gamma-bar (coefficients.py)
+  6. coefficients   q_c, sigma_c, D-bar, c3, c5              (coefficients.py)
   7. emit           generated/model.py (numeric_model.py), generated/*.json (emit.py)
-  8. hybrid         D-bar_1(tau), D-bar_2(tau) of Eq. (16)    (hybrid.py)
+  8. hybrid         D-bar_1(tau), D-bar_2(tau) of Eq. (16)    (hybrid.py: hybrid.json, hybrid.py)
   9. report         generated/derivation.md, *.svg           (report.py)
  10. codegen        generated/tdgl_kernels*.pyx              (codegen.py)
 """
@@ -38,7 +38,8 @@ def main(out: Path = GENERATED) -> None:
     stage("generated/coefficients.json")
     q_c = {v: row["q_c"] for v, row in zip(coefficients.NU_TABLE, doc["table"], strict=True)}
     emit.write_json(out / "hybrid.json", hybrid.hybrid_document(coefficients.NU_TABLE, q_c), emit.HYBRID_INPUTS)
-    stage("generated/hybrid.json")
+    (out / "hybrid.py").write_text(hybrid.source())
+    stage("generated/hybrid.json, hybrid.py")
     emit.write_json(out / "linear_survey.json", coefficients.linear_survey())
     stage("generated/linear_survey.json")
     report.write(out)

@@ -44,7 +44,7 @@ def _matrix_entries(name: str, M: sp.Matrix) -> str:
 
 
 def figure_svg(table: list[dict], crossings: dict) -> str:
-    """sigma_c, D-bar, beta-bar, gamma-bar against nu0 with the paper's and our boundaries (SVG text)."""
+    """sigma_c, D-bar, c3, c5 against nu0 with the paper's and our boundaries (SVG text)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -56,8 +56,8 @@ def figure_svg(table: list[dict], crossings: dict) -> str:
     panels = [
         ("sigma_c", r"$\sigma_c$ (units of $\tau$)", False),
         ("D", r"$\bar D$", False),
-        ("beta_bar", r"$\bar\beta$", True),
-        ("gamma_bar", r"$\bar\gamma$", True),
+        ("c3", r"$c_3 = \bar\beta/\epsilon$ (units of $\tau$)", True),
+        ("c5", r"$c_5 = \bar\gamma/\epsilon$ (units of $\tau$)", True),
     ]
     for ax, (key, label, log) in zip(axes.flat, panels, strict=True):
         y = [r[key] for r in table]
@@ -65,7 +65,7 @@ def figure_svg(table: list[dict], crossings: dict) -> str:
         if log and all(v > 0 for v in y):
             ax.set_yscale("log")
         ax.axhline(0, color="0.6", lw=0.8) if not log else None
-        for x, style, lab in ((0.245, "--", "paper: beta-bar = 0"), (0.275, ":", "paper: gamma-bar = 0")):
+        for x, style, lab in ((0.245, "--", r"paper: $\bar\beta = 0$"), (0.275, ":", r"paper: $\bar\gamma = 0$")):
             ax.axvline(x, color="tab:red", ls=style, lw=1, label=lab)
         for x in crossings.get("long_wave_sigma2", []):
             ax.axvline(x, color="tab:blue", ls="-.", lw=1, label="derived: long-wave onset")
@@ -86,7 +86,10 @@ def figure_svg(table: list[dict], crossings: dict) -> str:
 
 
 def _scaling_table() -> str:
-    rows = ["| nu0 | eps | sigma (tau units) | c3/eps | c3/eps^2 | c5/eps^2 |", "|---|---|---|---|---|---|"]
+    rows = [
+        "| nu0 | eps | sigma (tau units) | c3(eps)/eps | c3(eps)/eps^2 | c5(eps)/eps^2 |",
+        "|---|---|---|---|---|---|",
+    ]
     for nu in (sp.Rational(1, 5), sp.Rational(13, 50)):
         for eps in ("1e-2", "1e-3", "1e-4"):
             with mpmath.workdps(coefficients.DPS):
@@ -238,36 +241,42 @@ def report(generated: Path) -> str:
         "### The paper's scaling, tested\n",
         "The paper writes $\\beta = \\epsilon\\bar\\beta$ with $\\bar A_1 = \\epsilon^{1/2}A_1$. If that held, "
         "$c_3/\\epsilon$ would converge as $\\epsilon\\to 0$. It is $c_3/\\epsilon^2$ that converges: the cubic "
-        "coefficient of the density amplitude is $O(1)$ in units of $\\tau$. The table keys `beta_bar`, "
-        "`gamma_bar` are these limits; in the paper's rescaled variables the coefficients would be "
-        "$\\epsilon\\,$`beta_bar` and $\\epsilon\\,$`gamma_bar`, with the same signs.\n",
+        "coefficient of the density amplitude is $O(1)$ in units of $\\tau$.\n",
+        "**Names.** `c3`, `c5` are the coefficients of the density amplitude $A$ of the critical mode in units "
+        "of $\\tau$, $\\partial_\\tau A = \\sigma_c A + \\bar D \\partial_\\zeta^2 A + c_3 |A|^2 A + c_5 |A|^4 A$ "
+        "(the limits $c_3(\\epsilon)/\\epsilon^2$, $c_5(\\epsilon)/\\epsilon^2$ below). `beta_bar` $= \\epsilon c_3$ "
+        "and `gamma_bar` $= \\epsilon c_5$ are the paper's rescaled coefficients, those of the amplitude "
+        "$\\bar A = A/\\epsilon^{1/2}$ that Eqs. (11), (12), (16), (17) integrate (the solver's runs use them); "
+        "same signs. The table below gives `beta_bar`, `gamma_bar` at the paper's $\\epsilon = 0.01$.\n",
         _scaling_table(),
         *_direct_section(direct),
         "## 5. Coefficients over $\\nu_0$ ($\\theta_0 = 1$)\n",
         "![coefficients](coefficients.svg)\n",
-        "| nu0 | q_c | sigma_c | D | dsigma/dq | beta_bar | gamma_bar | gap_ratio | gap_ok |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| nu0 | q_c | sigma_c | D | dsigma/dq | c3 | c5 | beta_bar (eps = 0.01) | gamma_bar (eps = 0.01) |"
+        " gap_ratio | gap_ok |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
         out.append(
             f"| {r['nu0']:.3f} | {r['q_c']:.5f} | {r['sigma_c']:.6g} | {r['D']:.6g} | {r['dsigma_dq']:.6g} | "
-            f"{r['beta_bar']:.6g} | {r['gamma_bar']:.6g} | {r['gap_ratio']:.3g} | {r['gap_ok']} |"
+            f"{r['c3']:.6g} | {r['c5']:.6g} | {r['beta_bar']:.6g} | {r['gamma_bar']:.6g} | {r['gap_ratio']:.3g} |"
+            f" {r['gap_ok']} |"
         )
     s20, s26 = by_nu[0.2], by_nu[0.26]
     lw = cross["long_wave_sigma2"]
     out += [
         "\nSign changes located by root finding on the derived expressions, $\\nu_0 \\in (0.05, 0.6)$: "
-        f"sigma_c: {cross['sigma_c'] or 'none'}; beta_bar: {cross['beta_bar'] or 'none'}; "
-        f"gamma_bar: {cross['gamma_bar'] or 'none'}; long-wave coefficient $\\sigma''(0)$: {lw}.\n",
+        f"sigma_c: {cross['sigma_c'] or 'none'}; c3: {cross['c3'] or 'none'}; "
+        f"c5: {cross['c5'] or 'none'}; long-wave coefficient $\\sigma''(0)$: {lw}.\n",
         "### Dependence on theta0\n",
         "| theta0 | max sigma(pi) over nu0 | long-wave onset nu0 | eps*L_c at nu0 = 0.35, 0.4, 0.5, 0.6 | "
-        "signs of (beta_bar, gamma_bar) at 0.1, 0.2, 0.26, 0.3, 0.4, 0.5 |",
+        "signs of (c3, c5) at 0.1, 0.2, 0.26, 0.3, 0.4, 0.5 |",
         "|---|---|---|---|---|",
     ]
     for s in survey["survey"]:
         boxes = ", ".join("-" if v is None else f"{v:.4g}" for v in s["critical_box_eps_L"].values())
         signs = " ".join(
-            f"({'+' if v['beta_bar'] > 0 else '-'},{'+' if v['gamma_bar'] > 0 else '-'})"
+            f"({'+' if v['c3'] > 0 else '-'},{'+' if v['c5'] > 0 else '-'})"
             for v in s["nonlinear_signs"].values()
         )
         out.append(f"| {s['theta0']} | {s['max_sigma_q_pi']:.4g} | {s['long_wave_crossings']} | {boxes} | {signs} |")
@@ -282,10 +291,11 @@ def report(generated: Path) -> str:
         f"long waves (q below q_max) are unstable only for nu0 > {lw[0] if lw else 'n/a'}, which needs a box "
         "eps*L > eps*L_c (table above) |",
         f"| beta-bar < 0 below nu0 = 0.245 (supercritical) | 0.245 | beta_bar > 0 at every nu0 "
-        f"(crossings: {cross['beta_bar'] or 'none'}); at 0.20: {s20['beta_bar']:.6g} |",
+        f"(crossings of c3: {cross['c3'] or 'none'}); at 0.20: {s20['beta_bar']:.6g} |",
         f"| gamma-bar < 0 for 0.245 < nu0 < 0.275 | 0.275 | gamma_bar > 0 at every nu0 "
-        f"(crossings: {cross['gamma_bar'] or 'none'}); at 0.26: {s26['gamma_bar']:.6g} |",
-        "| beta = eps beta-bar, A-bar = eps^(1/2) A_1 | scaling | refuted: c3 = O(eps^2), beta_bar finite as "
+        f"(crossings of c5: {cross['c5'] or 'none'}); at 0.26: {s26['gamma_bar']:.6g} |",
+        "| beta = eps beta-bar, A-bar = eps^(1/2) A_1 | scaling | refuted: c3(eps) = O(eps^2) in units of t, "
+        "c3 finite as "
         "the coefficient of the unscaled amplitude (section 4) |",
         "| a single amplitude equation describes the band | implied | gap_ok is false at every nu0: the mean "
         "temperature mode (h = 0) relaxes more slowly than the critical mode decays; a single TDGL is not a "

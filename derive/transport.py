@@ -18,8 +18,8 @@ NAMES = ("g", "p", "xi", "eta", "kappa", "lambda")
 """Keys of :func:`table1`, in the order the paper lists them."""
 
 
-class ParameterError(ValueError):
-    """A physical parameter outside its valid range."""
+class RangeError(ValueError):
+    """A numeric argument outside the range where the paper's formulas hold (symbolic side)."""
 
 
 def check_nu(value: object) -> None:
@@ -28,7 +28,7 @@ def check_nu(value: object) -> None:
         return
     v = float(value)  # type: ignore[arg-type]
     if not 0.0 < v < float(NU_MAX):
-        raise ParameterError(f"nu0 = {v} is outside the validity range 0 < nu0 < 0.7 of g(nu), Eq. (7)")
+        raise RangeError(f"nu0 = {v} is outside the validity range 0 < nu0 < 0.7 of g(nu), Eq. (7)")
 
 
 def check_e(value: object) -> None:
@@ -37,7 +37,7 @@ def check_e(value: object) -> None:
         return
     v = float(value)  # type: ignore[arg-type]
     if not 0.0 < v <= 1.0:
-        raise ParameterError(f"e = {v} is outside the valid range 0 < e <= 1")
+        raise RangeError(f"e = {v} is outside the valid range 0 < e <= 1")
 
 
 def g(x: sp.Expr = nu) -> sp.Expr:
