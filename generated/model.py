@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.numeric_model (run `make derive`).
-# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 15763670472c7639c8bf82b523676dd667a28e00cbbeb93e021dd7e92eaef269
+# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 f9eea8f4c1726ffd5a0dcf22bca2979eac82baabe16c0b06ae464eaf1da76ea8
 # SymPy 1.14.0
 """Numeric model of the linear theory."""
 

@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.codegen (run `make derive`).
-# Inputs: derive/codegen.py, sha256 a6e270248682c7858fa7a2f667a622b7328dc438f70092333971a101bc81fba2
+# Inputs: derive/codegen.py, sha256 59481c292cc112db779fc764121c5ea6ab7db44e62a09d08f3718657987e8c74
 # SymPy 1.14.0
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 """Fused RK4-stage kernels of the hybrid TDGL equations (16)/(17) with the stencils of Eqs. (18)-(20).
@@ -20,7 +20,8 @@ cdef extern from *:
 
 VARIANTS = ('cubic2d', 'quintic2d', 'cubic1d', 'quintic1d')
 SYMPY_VERSION = "1.14.0"
-INPUT_DIGEST = "a6e270248682c7858fa7a2f667a622b7328dc438f70092333971a101bc81fba2"
+INPUT_DIGEST = "59481c292cc112db779fc764121c5ea6ab7db44e62a09d08f3718657987e8c74"
+COUNTS = {'cubic2d': {'rhs': {'flops': 29, 'element_loads': 18, 'element_stores': 2, 'arrays_read': ['U'], 'arrays_written': ['O'], 'bytes': 32}, 'first': {'flops': 37, 'element_loads': 18, 'element_stores': 4, 'arrays_read': ['U'], 'arrays_written': ['C', 'N'], 'bytes': 48}, 'mid': {'flops': 37, 'element_loads': 22, 'element_stores': 4, 'arrays_read': ['A', 'C', 'U'], 'arrays_written': ['C', 'N'], 'bytes': 80}, 'last': {'flops': 33, 'element_loads': 20, 'element_stores': 2, 'arrays_read': ['C', 'U'], 'arrays_written': ['A'], 'bytes': 48}}, 'quintic2d': {'rhs': {'flops': 31, 'element_loads': 18, 'element_stores': 2, 'arrays_read': ['U'], 'arrays_written': ['O'], 'bytes': 32}, 'first': {'flops': 39, 'element_loads': 18, 'element_stores': 4, 'arrays_read': ['U'], 'arrays_written': ['C', 'N'], 'bytes': 48}, 'mid': {'flops': 39, 'element_loads': 22, 'element_stores': 4, 'arrays_read': ['A', 'C', 'U'], 'arrays_written': ['C', 'N'], 'bytes': 80}, 'last': {'flops': 35, 'element_loads': 20, 'element_stores': 2, 'arrays_read': ['C', 'U'], 'arrays_written': ['A'], 'bytes': 48}}, 'cubic1d': {'rhs': {'flops': 13, 'element_loads': 6, 'element_stores': 2, 'arrays_read': ['U'], 'arrays_written': ['O'], 'bytes': 32}, 'first': {'flops': 21, 'element_loads': 6, 'element_stores': 4, 'arrays_read': ['U'], 'arrays_written': ['C', 'N'], 'bytes': 48}, 'mid': {'flops': 21, 'element_loads': 10, 'element_stores': 4, 'arrays_read': ['A', 'C', 'U'], 'arrays_written': ['C', 'N'], 'bytes': 80}, 'last': {'flops': 17, 'element_loads': 8, 'element_stores': 2, 'arrays_read': ['C', 'U'], 'arrays_written': ['A'], 'bytes': 48}}, 'quintic1d': {'rhs': {'flops': 15, 'element_loads': 6, 'element_stores': 2, 'arrays_read': ['U'], 'arrays_written': ['O'], 'bytes': 32}, 'first': {'flops': 23, 'element_loads': 6, 'element_stores': 4, 'arrays_read': ['U'], 'arrays_written': ['C', 'N'], 'bytes': 48}, 'mid': {'flops': 23, 'element_loads': 10, 'element_stores': 4, 'arrays_read': ['A', 'C', 'U'], 'arrays_written': ['C', 'N'], 'bytes': 80}, 'last': {'flops': 19, 'element_loads': 8, 'element_stores': 2, 'arrays_read': ['C', 'U'], 'arrays_written': ['A'], 'bytes': 48}}}
 
 
 cdef inline void _row_rhs_cubic2d(sb_in Um, sb_in U0, sb_in Up, sb_out O0, Py_ssize_t nz, double beta_bar, double k0, double k1, double k2, double k3) noexcept nogil:
