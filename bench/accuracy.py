@@ -28,10 +28,11 @@ import time
 import numpy as np
 
 from shearband.solver import spectral
+from shearband.solver.coefficients import Coefficients
 from shearband.solver.initial import initial_field
 from shearband.solver.scene import Scene, load, with_overrides
 
-from .speed import SOURCE_ROOT, Case, KernelImpl, NumpyImpl, PyPDEImpl, pypde_available, scene_case
+from .speed import SOURCE_ROOT, KernelImpl, NumpyImpl, PyPDEImpl, bound, pypde_available, scene_case
 
 SCENES = {
     # name: (tau at which errors are measured, why)
@@ -51,11 +52,10 @@ SPECTRAL_DT = (0.1, 0.05, 0.02, 0.01, 0.005)
 BUDGET_S = 60.0  # skip a finite-difference run whose estimated cost is above this
 
 
-def _spectral(sc: Scene, case: Case, n: int, tau: float, dt: float, graded: bool) -> tuple[spectral.IFRK4, int]:
+def _spectral(sc: Scene, case: Coefficients, n: int, tau: float, dt: float, graded: bool) -> tuple[spectral.IFRK4, int]:
     A0 = initial_field(sc.initial, n, 2)
     steps = max(1, round(tau / dt))
-    s = spectral.IFRK4(A0, tau / steps, case.model, 2, case.sigma_c, case.D, case.beta_bar, case.gamma_bar,
-                       case.eps, case.d12)  # fmt: skip
+    s = spectral.IFRK4(A0, tau / steps, case)
     if graded:
         steps = s.advance_graded(tau, dt)
     else:
@@ -123,8 +123,8 @@ def _scene_study(name: str, log=print) -> dict:
     A0s = {n: initial_field(sc.initial, n, 2) for n in set(FD_SIZES) | {64, 100}}
     us_per_step = {}
     for n in FD_SIZES:
-        bound = case.bound(n, 1e-4, tau).dtau_max
-        dts = sorted({0.9 * bound, 0.45 * bound, 0.225 * bound} | ({1e-4} if 1e-4 <= bound else set()), reverse=True)
+        dmax = bound(case, n, 1e-4, tau).dtau_max
+        dts = sorted({0.9 * dmax, 0.45 * dmax, 0.225 * dmax} | ({1e-4} if 1e-4 <= dmax else set()), reverse=True)
         if n not in us_per_step:
             probe = KernelImpl(case, A0s[n], dts[-1])
             t0 = time.perf_counter()
@@ -145,7 +145,7 @@ def _scene_study(name: str, log=print) -> dict:
                 steps,
                 wall,
                 im.field(),
-                dtau_over_bound=(tau / steps) / bound,
+                dtau_over_bound=(tau / steps) / dmax,
                 paper_setting=(n == 100 and abs(tau / steps - 1e-4) < 1e-12 and name.startswith("paper")),
             )
             r["field"] = im.field()
@@ -165,8 +165,8 @@ def _scene_study(name: str, log=print) -> dict:
     # the same scheme, other implementations
     peers = [("numpy", NumpyImpl)] + ([("pypde", PyPDEImpl)] if pypde_available() else [])
     for n in (64, 100):
-        bound = case.bound(n, 1e-4, tau).dtau_max
-        steps = max(1, round(tau / (0.9 * bound)))
+        dmax = bound(case, n, 1e-4, tau).dtau_max
+        steps = max(1, round(tau / (0.9 * dmax)))
         for method, cls in peers:
             try:
                 im = cls(case, A0s[n], tau / steps)
@@ -286,8 +286,7 @@ def spectral_profile(sizes=(64, 100, 128), steps: int = 20, repeats: int = 5) ->
     out = {}
     for n in sizes:
         A0 = initial_field(sc.initial, n, 2)
-        s = spectral.IFRK4(A0, 1e-3, case.model, 2, case.sigma_c, case.D, case.beta_bar, case.gamma_bar, case.eps,
-                           case.d12)  # fmt: skip
+        s = spectral.IFRK4(A0, 1e-3, case)
         a = s.A
         eg = s.eg
 
@@ -321,7 +320,7 @@ def switch_study(log=print, scenes=("paper-supercritical", "paper-subcritical"),
     stop) to compare profiles at equal time."""
     import tempfile
 
-    from . import runner
+    from shearband.solver import output, runner
 
     tol = runner.SWITCH_TOL if tol is None else tol
     out = {"switch_tol": tol}
@@ -332,11 +331,10 @@ def switch_study(log=print, scenes=("paper-supercritical", "paper-subcritical"),
             for label, st in (("2d", None), ("switch", tol)):
                 best, summ, A = math.inf, None, None
                 for _ in range(2):  # best of two (a busy machine)
-                    s = runner.run_scene(sc, out=f"{tmp}/{label}", figures=False, switch_tol=st)
+                    s = runner.run_scene(sc, out=f"{tmp}/{label}", figures=False, switch_tol=st, mode="overwrite")
                     if s["wall_time_s"] < best:
                         best, summ = s["wall_time_s"], s
-                        with np.load(f"{tmp}/{label}/{s['snapshots'][-1]['file']}") as z:
-                            A = z["A"]
+                        A = output.read_snapshot(f"{tmp}/{label}", s["snapshots"][-1])["A"]
                 res[label] = (summ, A)
         (s2, A2), (s1, A1) = res["2d"], res["switch"]
         same_tau = abs(s2["tau_final"] - s1["tau_final"]) < 1e-12

@@ -11,10 +11,10 @@ What it measures (all in one run, side by side, so that the ratios hold on a bus
    repetitions is reported (the least-disturbed one); every implementation is checked against the kernel
    after the same steps from the same data (`max_rel_diff_vs_kernel`). Grid-point-stage updates per
    second = 4 n^2 / (seconds per step).
-2. Roofline (`roofline`): flops and bytes per point per stage counted from the generated source
-   (generated/tdgl_kernels.pyx: the interior point loop of each stage function, parsed with `ast`:
-   every +, -, *, / on doubles is one flop, index arithmetic excluded; bytes = 16 B per complex grid
-   array read and per array written in the stage pass, the compulsory traffic, no write-allocate), the
+2. Roofline (`roofline`): flops and bytes per point per stage as derive/codegen.py counted them in the
+   point loop it printed (exported in the kernels as COUNTS: every +, -, *, / on doubles is one flop,
+   index arithmetic excluded; bytes = 16 B per complex grid array read and per array written in the stage
+   pass, the compulsory traffic, no write-allocate), the
    machine's streaming bandwidth measured in the same run at the kernel's own footprint (4 complex n x n
    arrays; the best of numpy's add, copy and scale, per-call overhead subtracted) and its flop rate (one-thread
    dgemm). Fraction = achieved / min(peak flops, intensity x bandwidth).
@@ -34,24 +34,25 @@ shrinks --quick further (n = 32, a few steps) for the test suite; the keys are t
 
 from __future__ import annotations
 
-import ast
 import ctypes
 import json
 import math
 import os
-import re
 import sys
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from shearband.generated import hybrid as generated_hybrid
+from shearband.rundir.errors import BlowUp
 from shearband.solver import kernels, reference
-from shearband.solver.coefficients import ClosedFormD12, ConstantD12, D12Provider
+from shearband.solver.closure import Closure, ConstantClosure, HybridClosure
+from shearband.solver.coefficients import Coefficients, resolve
 from shearband.solver.initial import initial_field
-from shearband.solver.scene import InitialSpec, Scene, load, resolve_coefficients
-from shearband.solver.stepper import RK4_REAL_LIMIT, BlowUp, Stepper, stability
+from shearband.solver.scene import InitialSpec, Scene, load
+from shearband.solver.stepper import RK4_REAL_LIMIT, Stepper, stability
 
 SIZES = (64, 100, 256, 512)
 PAPER_N, PAPER_DTAU, TAU_CHECK = 100, 1e-4, 1.35
@@ -72,82 +73,13 @@ class BenchError(ValueError):
 
 
 # --- counts from the generated code ---------------------------------------------------------------------
-_ROW_TO_GRID = {"Um": "U", "U0": "U", "Up": "U", "A0": "A", "N0": "N", "C0": "C", "O0": "O"}
 RK4_STAGES = ("first", "mid", "mid", "last")
 
 
-def generated_source() -> str:
-    import shearband.generated as g
-
-    return (Path(g.__file__).resolve().parent / "tdgl_kernels.pyx").read_text()
-
-
-def _interior_lines(src: str, kind: str, variant: str) -> list[str]:
-    """Statements of the interior point loop of `_row_<kind>_<variant>` in the generated source."""
-    m = re.search(rf"^cdef inline \w+ _row_{kind}_{variant}\(", src, re.M)
-    if m is None:
-        raise BenchError(f"no _row_{kind}_{variant} in generated/tdgl_kernels.pyx")
-    body = src[m.end() :]
-    nxt = re.search(r"^cdef ", body, re.M)
-    lines = (body[: nxt.start()] if nxt else body).splitlines()
-    start = next(i for i, ln in enumerate(lines) if ln.strip().startswith("for j in range(1, nz - 1)"))
-    out = []
-    for ln in lines[start + 1 :]:
-        if len(ln) - len(ln.lstrip()) < 8 or not ln.strip():
-            break
-        out.append(ln.strip())
-    return out
-
-
-class _Flops(ast.NodeVisitor):
-    def __init__(self) -> None:
-        self.n = 0
-
-    def visit_BinOp(self, node: ast.BinOp) -> None:
-        if isinstance(node.op, ast.Add | ast.Sub | ast.Mult | ast.Div):
-            self.n += 1
-        self.generic_visit(node)
-
-    def visit_Subscript(self, node: ast.Subscript) -> None:  # index arithmetic is not floating-point work
-        return
-
-
-def stage_counts(variant: str, kind: str, src: str | None = None) -> dict:
-    """Flops, element loads/stores and compulsory bytes per grid point of one stage pass."""
-    src = generated_source() if src is None else src
-    flops, loads, stores = 0, 0, 0
-    read, written = set(), set()
-    for line in _interior_lines(src, kind, variant):
-        node = ast.parse(line).body[0]
-        if not isinstance(node, ast.Assign):
-            continue
-        target, value = node.targets[0], node.value
-        if isinstance(target, ast.Name) and target.id in ("jm", "jp"):
-            continue
-        if isinstance(target, ast.Subscript):
-            stores += 1
-            written.add(_ROW_TO_GRID[target.value.id])
-        if isinstance(value, ast.Subscript):
-            loads += 1
-            read.add(_ROW_TO_GRID[value.value.id])
-            continue
-        c = _Flops()
-        c.visit(value)
-        flops += c.n
-    return {
-        "flops": flops,
-        "element_loads": loads,
-        "element_stores": stores,
-        "arrays_read": sorted(read),
-        "arrays_written": sorted(written),
-        "bytes": 16 * (len(read) + len(written)),
-    }
-
-
 def step_counts(variant: str) -> dict:
-    """Per grid point per RK4 step (stages first, mid, mid, last) and per stage on average."""
-    src = generated_source()
-    per = {k: stage_counts(variant, k, src) for k in ("first", "mid", "last")}
+    """Per grid point per RK4 step (stages first, mid, mid, last) and per stage on average, from the counts
+    derive/codegen.py exported into the compiled kernels (COUNTS)."""
+    per = {k: v for k, v in kernels.counts(variant).items() if k in ("first", "mid", "last")}
     fl = sum(per[k]["flops"] for k in RK4_STAGES)
     by = sum(per[k]["bytes"] for k in RK4_STAGES)
     return {
@@ -158,7 +90,7 @@ def step_counts(variant: str) -> dict:
         "flops_per_point_stage": fl / 4,
         "bytes_per_point_stage": by / 4,
         "intensity_flop_per_byte": fl / by,
-        "counted_from": "generated/tdgl_kernels.pyx, interior loop of _row_<stage>_<variant>",
+        "counted_from": "derive/codegen.py (stage_counts of the printed point loop), exported as COUNTS",
         "not_counted": "the last stage's blow-up screen (re-reads the row just written, from L1)",
     }
 
@@ -241,69 +173,50 @@ def measure_bandwidth(footprint_bytes: float, repeats: int = 9, target_s: float 
 
 
 # --- the benchmark case ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Case:
-    """Coefficients of a run, as the stepper takes them."""
-
-    label: str
-    model: str
-    sigma_c: float
-    D: float
-    beta_bar: float
-    gamma_bar: float | None
-    eps: float
-    d12: D12Provider
-
-    def ref_model(self, dim: int = 2) -> reference.Model:
-        g = self.gamma_bar if (self.model == "quintic" and self.gamma_bar is not None) else 0.0
-        return reference.Model(self.model, dim, self.sigma_c, self.D, self.beta_bar, g, self.eps)
-
-    def stepper(self, A, dtau, n, which=None, runaway=1e6, dim=2, d12=None) -> Stepper:
-        return Stepper(
-            A, dtau, 2.0 / n, self.model, dim, self.sigma_c, self.D, self.beta_bar, self.gamma_bar, self.eps,
-            self.d12 if d12 is None else d12, runaway=runaway, which=which,
-        )  # fmt: skip
-
-    def bound(self, n: int, dtau: float, tau_end: float, d12: D12Provider | None = None):
-        return stability(
-            (n, n), 2.0 / n, dtau, tau_end, self.model, 2, self.sigma_c, self.D, self.beta_bar, self.gamma_bar,
-            self.eps, self.d12 if d12 is None else d12,
-        )  # fmt: skip
+def make_stepper(c: Coefficients, A: np.ndarray, dtau: float, which: str | None = None, runaway: float = 1e6,
+                 closure: Closure | None = None) -> Stepper:  # fmt: skip
+    """The kernel stepper of these coefficients on A's grid of the box [-1, 1)^2 (a closure may replace theirs)."""
+    c = c if closure is None else replace(c, closure=closure)
+    return Stepper(A, dtau, 2.0 / A.shape[1], c, runaway=runaway, which=which)
 
 
-def scene_case(name: str) -> tuple[Scene, Case]:
-    """A scene of scenes/ and its coefficients as the runner resolves them (solver/scene.py: the derived
-    table with beta_bar, gamma_bar scaled to the paper's amplitude; a paper scene whose equation would
+def bound(c: Coefficients, n: int, dtau: float, tau_end: float, closure: Closure | None = None):
+    """The stepper's RK4 bound on the n x n grid of [-1, 1)^2 over [0, tau_end]."""
+    c = c if closure is None else replace(c, closure=closure)
+    return stability((n, n), 2.0 / n, dtau, tau_end, c)
+
+
+def scene_case(name: str) -> tuple[Scene, Coefficients]:
+    """A scene of scenes/ and its coefficients as the runner resolves them (a paper scene whose equation would
     diverge from large data is accepted as `shearband run` accepts it, force=True otherwise)."""
     sc = load(SOURCE_ROOT / "scenes" / f"{name}.toml")
-    c = resolve_coefficients(sc, force=True)
-    return sc, Case(name, sc.model, c.sigma_c, c.D, c.beta_bar, c.gamma_bar, c.eps, c.d12)
+    return sc, resolve(sc, force=True).coefficients
 
 
-def speed_case() -> Case:
-    """The headline: scenes/paper-subcritical.toml (Eq. 17, nu0 = 0.26, derived coefficients and the
-    closed-form D1(tau)); the derived D2_0 is 0, so D2_0 is set to D1_0 / 2 here, so that every stencil
-    term of the kernel carries a value."""
+def speed_case() -> tuple[str, Coefficients]:
+    """The headline: scenes/paper-subcritical.toml (Eq. 17, nu0 = 0.26, derived coefficients and the H1-H3
+    closure); the derived D2_0 is 0, so D2_0 is set to D1_0 / 2 here, so that every stencil term of the
+    kernel carries a value."""
     _, c = scene_case("paper-subcritical")
-    d12 = c.d12
-    if isinstance(d12, ClosedFormD12):
-        d12 = replace(d12, D2_0=0.5 * d12.D1_0)
-    else:  # pragma: no cover - another provider kind in generated/
-        d12 = ConstantD12(0.1, 0.05)
-    return replace(c, label="paper-subcritical (Eq. 17, quintic2d, derived) with D2_0 = D1_0/2", d12=d12)
+    closure = c.closure
+    if isinstance(closure, HybridClosure):
+        closure = replace(closure, D2_0=0.5 * closure.D1_0)
+    else:  # pragma: no cover - another closure in generated/
+        closure = ConstantClosure(0.1, 0.05)
+    return "paper-subcritical (Eq. 17, quintic2d, derived) with D2_0 = D1_0/2", replace(c, closure=closure)
 
 
 # --- implementations ------------------------------------------------------------------------------------
 class KernelImpl:
     name = "kernel"
 
-    def __init__(self, case: Case, A0: np.ndarray, dtau: float, which: str | None = None):
-        self.case, self.A0, self.dtau, self.which = case, A0, dtau, which
+    def __init__(self, c: Coefficients, A0: np.ndarray, dtau: float, which: str | None = None):
+        self.c, self.A0, self.dtau, self.which = c, A0, dtau, which
         self.reset()
         self.label = f"generated Cython ({self.st.module.__name__.rsplit('.', 1)[-1]}, {self.st.variant})"
 
     def reset(self) -> None:
-        self.st = self.case.stepper(self.A0, self.dtau, self.A0.shape[1], which=self.which)
+        self.st = make_stepper(self.c, self.A0, self.dtau, which=self.which)
 
     def run(self, nsteps: int) -> None:
         self.st.advance(nsteps)
@@ -316,16 +229,16 @@ class NumpyImpl:
     name = "numpy"
     label = "numpy reference (solver/reference.py, np.roll)"
 
-    def __init__(self, case: Case, A0: np.ndarray, dtau: float):
-        self.case, self.A0, self.dtau = case, A0, dtau
-        self.m, self.h = case.ref_model(), 2.0 / A0.shape[1]
+    def __init__(self, c: Coefficients, A0: np.ndarray, dtau: float):
+        self.c, self.A0, self.dtau = c, A0, dtau
+        self.h = 2.0 / A0.shape[1]
         self.reset()
 
     def reset(self) -> None:
         self.A, self.tau = self.A0.copy(), 0.0
 
     def run(self, nsteps: int) -> None:
-        self.A = reference.integrate(self.A, self.tau, self.dtau, nsteps, self.m, self.case.d12, self.h)
+        self.A = reference.integrate(self.A, self.tau, self.dtau, nsteps, self.c, self.h)
         self.tau += nsteps * self.dtau
 
     def field(self) -> np.ndarray:
@@ -345,22 +258,23 @@ def pypde_available() -> str | None:
 
 class PyPDEImpl:
     """py-pde's fixed-step RK4 (RungeKuttaSolver, adaptive=False, numba backend) around a custom numba
-    right-hand side: the stencils (18)-(20), the closed-form D1(tau), D2(tau) evaluated at each stage's
-    time inside the compiled function, and the cubic/quintic nonlinearity. Nothing is approximated."""
+    right-hand side: the stencils (18)-(20), the H1-H3 closure D1(tau), D2(tau) (the generated
+    generated/hybrid.py log_weight, compiled by numba) evaluated at each stage's time inside the compiled
+    function, and the cubic/quintic nonlinearity. Nothing is approximated."""
 
     name = "pypde"
 
-    def __init__(self, case: Case, A0: np.ndarray, dtau: float):
+    def __init__(self, c: Coefficients, A0: np.ndarray, dtau: float):
         import warnings
 
         import pde
 
-        self.case, self.A0, self.dtau = case, A0, dtau
+        self.c, self.A0, self.dtau = c, A0, dtau
         nx, nz = A0.shape
         self.label = f"py-pde {pde.__version__} (its RK4, custom numba RHS)"
         grid = pde.CartesianGrid([[-1.0, 1.0], [-1.0, 1.0]], [nx, nz], periodic=True)
         self.state = pde.ScalarField(grid, np.array(A0, dtype=np.complex128), dtype=np.complex128)
-        eq = _tdgl_pde_class()(case, 2.0 / nz)
+        eq = _tdgl_pde_class()(c, 2.0 / nz)
         t0 = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -388,34 +302,34 @@ def _tdgl_pde_class():
     class TDGL(pde.PDEBase):
         complex_valued = True
 
-        def __init__(self, case: Case, h: float):
+        def __init__(self, c: Coefficients, h: float):
             super().__init__()
-            self.case, self.h = case, h
-            d = case.d12
-            if isinstance(d, ClosedFormD12):
-                self.lin = d.S0 - d.sigma_c - d.D_T * (d.q_xi**2 + d.q_c**2)
-                self.q2, self.q3 = d.D_T * d.q_c * d.q_xi / d.eps, d.D_T * d.q_xi**2 / (3 * d.eps**2)
-                self.d10, self.d20 = d.D1_0, d.D2_0
-            elif isinstance(d, ConstantD12):
-                self.lin = self.q2 = self.q3 = 0.0
-                self.d10, self.d20 = d.D1, d.D2
+            self.c, self.h = c, h
+            d = c.closure
+            if isinstance(d, HybridClosure):
+                self.args, self.d10, self.d20 = (d.eps, d.S0, d.sigma_c, d.D_T, d.q_c, d.q_xi), d.D1_0, d.D2_0
+            elif isinstance(d, ConstantClosure):
+                self.args, self.d10, self.d20 = None, d.D1, d.D2
             else:  # pragma: no cover
-                raise BenchError("py-pde right-hand side: D1/D2 must be closed-form or constant")
+                raise BenchError("py-pde right-hand side: the closure must be H1-H3 or constant")
 
         def evolution_rate(self, state, t=0):
             out = state.copy()
-            out.data[...] = reference.rhs(state.data, self.case.ref_model(), *self.case.d12(t), self.h)
+            out.data[...] = reference.rhs(state.data, self.c, *self.c.closure(t), self.h)
             return out
 
         def make_evolution_rate(self, state, backend):
-            c = self.case
-            sig, D, beta = c.sigma_c, c.D, c.beta_bar
-            eg = c.eps * (c.gamma_bar or 0.0) if c.model == "quintic" else 0.0
-            lin, q2, q3, d10, d20, h = self.lin, self.q2, self.q3, self.d10, self.d20, self.h
+            import numba
+
+            c = self.c
+            sig, D, beta, eg = c.sigma_c, c.D, c.beta_bar, c.quintic
+            d10, d20, h = self.d10, self.d20, self.h
             ih2, iq = 1.0 / h**2, 1.0 / (4 * h**2)
+            log_weight = numba.njit(generated_hybrid.log_weight)
+            eps_, s0, sc, dt_, qc, qx = self.args if self.args else (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
             def rhs(a, t):
-                amp = math.exp(lin * t + q2 * t**2 - q3 * t**3)
+                amp = math.exp(log_weight(t, eps_, s0, sc, dt_, qc, qx))
                 d1, d2 = d10 * amp, d20 * amp
                 nx, nz = a.shape
                 out = np.empty_like(a)
@@ -476,14 +390,14 @@ def agreement(impls: list, nsteps: int) -> dict[str, float]:
 
 def speed(sizes=SIZES, target_s: float = 0.15, repeats: int = 5, with_pypde: bool = True, log=print) -> dict:
     """The side-by-side speed table and the kernel's roofline fraction at each n."""
-    case = speed_case()
+    label, case = speed_case()
     counts = step_counts(kernels.variant(case.model, 2))
     flops = measure_flops()
     pypde = pypde_available() if with_pypde else None
     rows = []
     for n in sizes:
         A0 = initial_field(PAPER_INITIAL, n, 2)
-        dmax = case.bound(n, 1e-7, 0.01).dtau_max
+        dmax = bound(case, n, 1e-7, 0.01).dtau_max
         dtau = 0.5 * dmax
         impls = [KernelImpl(case, A0, dtau), NumpyImpl(case, A0, dtau)]
         compile_s = None
@@ -529,15 +443,15 @@ def speed(sizes=SIZES, target_s: float = 0.15, repeats: int = 5, with_pypde: boo
             + ", ".join(f"{k} {v['us_per_step']:.1f} us" for k, v in row["impls"].items())
             + f"; roofline {100 * row['roofline_fraction']:.0f}%"
         )
-    return {"case": case.label, "counts": counts, "flops_probe": flops, "pypde": pypde, "rows": rows}
+    return {"case": label, "counts": counts, "flops_probe": flops, "pypde": pypde, "rows": rows}
 
 
 # --- stability: predicted against observed ----------------------------------------------------------------
 def observed_dtau_max(
-    case: Case,
+    case: Coefficients,
     n: int,
     predicted: float,
-    d12: D12Provider | None = None,
+    closure: Closure | None = None,
     steps: int = 800,
     tau_span: float | None = None,
     rel_tol: float = 2e-3,
@@ -558,7 +472,7 @@ def observed_dtau_max(
 
     def blows(dt: float) -> bool:
         k = steps if tau_span is None else max(steps, int(math.ceil(tau_span / dt)))
-        st = case.stepper(A0, dt, n, runaway=runaway, d12=d12)
+        st = make_stepper(case, A0, dt, runaway=runaway, closure=closure)
         try:
             st.advance(k)
         except BlowUp:
@@ -592,12 +506,12 @@ def stability_study(sizes=(16, 32, 64, 100, 128, 256, 512), quick: bool = False,
     - observed on the real run from tau = 0 (D1 decays within tau ~ 0.05) for max(800 steps, tau 0.1), n <= 128.
     """
     _, case = scene_case("paper-supercritical")
-    d0 = case.d12(0.0)
-    frozen = ConstantD12(float(d0[0]), float(d0[1]))
+    d0 = case.closure(0.0)
+    frozen = ConstantClosure(float(d0[0]), float(d0[1]))
     rows = []
     for n in sizes:
-        pred = case.bound(n, PAPER_DTAU, TAU_CHECK)
-        late = case.bound(n, PAPER_DTAU, TAU_CHECK, d12=ConstantD12(0.0, 0.0))
+        pred = bound(case, n, PAPER_DTAU, TAU_CHECK)
+        late = bound(case, n, PAPER_DTAU, TAU_CHECK, closure=ConstantClosure(0.0, 0.0))
         row = {
             "n": n,
             "h": 2.0 / n,
@@ -607,7 +521,7 @@ def stability_study(sizes=(16, 32, 64, 100, 128, 256, 512), quick: bool = False,
             "predicted_after_D1_decay": late.dtau_max,
             "paper_dtau_inside": PAPER_DTAU <= pred.dtau_max,
         }
-        row["observed_frozen"] = observed_dtau_max(case, n, pred.dtau_max, d12=frozen)
+        row["observed_frozen"] = observed_dtau_max(case, n, pred.dtau_max, closure=frozen)
         row["observed_over_predicted"] = row["observed_frozen"] / pred.dtau_max
         if not quick and n <= 128:
             row["observed_time_dependent_run"] = observed_dtau_max(case, n, late.dtau_max, tau_span=0.1)
@@ -617,7 +531,7 @@ def stability_study(sizes=(16, 32, 64, 100, 128, 256, 512), quick: bool = False,
             msg += f", observed (run to tau 0.1) {row['observed_time_dependent_run']:.4e}"
         log(msg)
     return {
-        "case": case.label,
+        "case": "paper-supercritical",
         "D1_D2_at_tau0": [float(d0[0]), float(d0[1])],
         "rk4_real_axis_limit": RK4_REAL_LIMIT,
         "rows": rows,

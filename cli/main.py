@@ -11,8 +11,8 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 
-from shearband.solver import __version__, linear_theory, state
-from shearband.solver.state import ParameterError
+from shearband.rundir.errors import ParameterError
+from shearband.solver import __version__, homogeneous, linear_theory
 
 EXIT_USAGE = 2
 
@@ -34,15 +34,23 @@ def _emit(data: dict, as_json: bool) -> None:
 
 
 def _transport(args: argparse.Namespace) -> None:
-    state.check_nu0(args.nu0)
-    state.check_e(args.e)
+    homogeneous.check_nu0(args.nu0)
+    homogeneous.check_e(args.e)
     from shearband.generated import model
 
     _emit({k: float(v) for k, v in model.table1(args.nu0, args.e).items()}, args.json)
 
 
+Q_MAX = 1e4
+"""|q| above this is far outside the long-wave theory (k = eps q): refused."""
+
+
 def _linear(args: argparse.Namespace) -> None:
-    st = state.resolve(args.nu0, args.eps, theta0=args.theta0, e=args.e)
+    for name in ("q_zeta", "q_xi"):
+        q = getattr(args, name)
+        if not abs(q) <= Q_MAX:
+            raise ParameterError(f"--{name.replace('_', '-')} = {q!r}: want a finite wavenumber with |q| <= {Q_MAX:g}")
+    st = homogeneous.resolve(args.nu0, args.eps, theta0=args.theta0, e=args.e)
     ev = linear_theory.eigenvalues(st, args.eps * args.q_xi, args.eps * args.q_zeta)
     _emit(
         {
@@ -66,12 +74,13 @@ def _top_slow(ev: Sequence[complex], eps: float, n_slow: int) -> float:
 
 
 def _coefficients(args: argparse.Namespace) -> None:
+    homogeneous.check_eps(args.eps)
     if args.e is not None:
-        theta0 = state.theta0_of_e(args.nu0, args.e, args.eps)
+        theta0 = homogeneous.theta0_of_e(args.nu0, args.e, args.eps)
     else:
         theta0 = 1.0 if args.theta0 is None else args.theta0
     row = linear_theory.coefficient_row(args.nu0, theta0)
-    row.update(linear_theory.nonlinear_coefficients(args.nu0, theta0))
+    row.update(linear_theory.nonlinear_coefficients(args.nu0, theta0, args.eps))
     _emit(row, args.json)
 
 
@@ -85,7 +94,7 @@ def _linear_survey(args: argparse.Namespace) -> None:
     for r in rows:
         print(f"{r['nu0']:6.3f} {r['q_c']:9.5f} {r['sigma_c']:12.6f} {r['D']:10.6f} {r['dsigma_dq']:11.6f}")
     print("sigma_c < 0: the homogeneous shear state is linearly stable there (the paper says unstable).")
-    print("See generated/linear_survey.json and docs/linear-theory.md.")
+    print("See generated/linear_survey.json and generated/derivation.md.")
 
 
 def _number(name: str) -> Callable[[str], float]:
@@ -111,13 +120,17 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     def run(args: argparse.Namespace) -> None:
         from shearband.solver import runner
 
-        runner.cli(args)
+        status = runner.cli(args)
+        if status:
+            sys.exit(status)
 
     r = sub.add_parser("run", help="run a TDGL scene file (scenes/*.toml): snapshots, steady state, figures")
     r.add_argument("scene", help="path of the scene file")
-    r.add_argument("--out", help="output directory (default runs/<scene name>)")
+    r.add_argument("--out", help="run directory (default runs/<scene name>/<hash of the resolved scene>)")
+    r.add_argument("--overwrite", action="store_true", help="replace the run in a non-empty run directory")
+    r.add_argument("--resume", metavar="DIR", help="continue the interrupted or killed run in DIR")
     r.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scene value (repeatable)")
-    r.add_argument("--force", action="store_true", help="run even above the RK4 stability bound")
+    r.add_argument("--force", action="store_true", help="run past the stability and convergence refusals")
     r.set_defaults(func=run)
 
 
@@ -145,10 +158,25 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
         b.cli(args)
 
     b = sub.add_parser("bench", help="speed, roofline, stability and work-precision of the solvers, side by side")
-    b.add_argument("--quick", action="store_true", help="n = 100 only, under 30 s; prints, writes nothing")
+    b.add_argument("--quick", action="store_true", help="n = 100 only, a few seconds; prints, writes nothing")
     b.add_argument("--json", action="store_true", help="print the results as JSON")
     b.add_argument("--out", default="bench", help="output directory of the full run (default bench/)")
     b.set_defaults(func=bench)
+
+
+def _add_sweep(sub: argparse._SubParsersAction) -> None:
+    """`shearband sweep SWEEP.toml [--scheduler ADDRESS | --workers N] [--out DIR] [--retry-failed]`."""
+    from shearband.studies import sweep
+
+    s = sub.add_parser("sweep", help="run a sweep file (sweeps/*.toml) on Dask: one table, one figure, cached tasks")
+    sweep.add_arguments(s)
+
+    def run(args: argparse.Namespace) -> None:
+        status = sweep.main(args)
+        if status:
+            sys.exit(status)
+
+    s.set_defaults(func=run)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -177,7 +205,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--nu0", type=_number("nu0"), required=True)
     c.add_argument("--theta0", type=_number("theta0"))
     c.add_argument("--e", type=_number("e"))
-    c.add_argument("--eps", type=_number("eps"), default=0.01, help="needed with --e (default 0.01)")
+    c.add_argument("--eps", type=_number("eps"), default=0.01,
+                   help="shear rate: sets e with --e, and beta_bar = eps c3, gamma_bar = eps c5 (default 0.01)")
     c.add_argument("--json", action="store_true")
     c.set_defaults(func=_coefficients)
 
@@ -187,6 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run(sub)
     _add_hydro1d(sub)
     _add_bench(sub)
+    _add_sweep(sub)
     return p
 
 

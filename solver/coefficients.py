@@ -1,210 +1,259 @@
-"""Coefficients of the TDGL equations for a scene: the derived tables in generated/, or numbers.
+"""The coefficients of one TDGL run, Eqs. (16)/(17) in the paper's rescaled amplitude, and where they come from.
 
-sigma_c, D, beta_bar, gamma_bar come from generated/coefficients.json, the row with
-|nu0 - row.nu0| < 1e-9 (rows every 0.005 from 0.05 to 0.45 at theta0 = 1). A null value there means
-"not derived yet": the scene is refused unless that coefficient is overridden.
+    d_tau A = sigma_c A + D1(tau) d_xi^2 A + D2(tau) d_xi d_zeta A + D d_zeta^2 A + A G(|A|^2),
+    G(R) = beta_bar R  (Eq. (16), "cubic"),   G(R) = beta_bar R + eps gamma_bar R^2  (Eq. (17), "quintic").
 
-D1(tau), D2(tau) come from a provider `d12(tau) -> (D1, D2)` that accepts a float or an array:
-constants (`D1 = <number>`), the derived hybrid coefficients (`D1 = "derived"`, in order: a Python
-module shearband.generated.hybrid exposing `d12(tau, nu0, theta0)`; generated/hybrid.json rows with the
-closed-form constants {"nu0", "theta0", "q_c", "S0", "D_T", "D1_0", "D2_0", "sigma_c"} and a top-level
-"q_xi" (see :class:`ClosedFormD12`); or rows {"nu0", "theta0", "tau": [...], "D1": [...], "D2": [...]}
-interpolated linearly in tau, held at the last value beyond the table), or any callable handed in.
+beta_bar = eps c3 and gamma_bar = eps c5, with c3, c5 the coefficients of the density amplitude of the
+critical mode in units of tau (generated/coefficients.json): the paper's amplitude is A / eps^(1/2).
+One :class:`Coefficients` object carries them to the steppers, the stability bound and the outputs.
 """
 
 from __future__ import annotations
 
-import importlib
-import json
-from collections.abc import Callable
-from dataclasses import dataclass, field
-from pathlib import Path
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 
-import numpy as np
+from . import tables
+from .closure import Closure, ConstantClosure, HybridClosure
+from .scene import MODELS, Scene, SceneError
 
-GENERATED = Path(__file__).resolve().parent.parent / "generated"
-COEFFICIENTS_JSON = GENERATED / "coefficients.json"
-HYBRID_JSON = GENERATED / "hybrid.json"
-NU0_TOL = 1e-9
-NAMES = ("sigma_c", "D", "beta_bar", "gamma_bar")
+EQUATION = {"cubic": "(16)", "quintic": "(17)"}
 
 
-class CoefficientError(ValueError):
-    """A coefficient cannot be had: missing table, missing row, or not derived yet."""
-
-
-def lookup_row(nu0: float, theta0: float = 1.0, path: Path = COEFFICIENTS_JSON) -> dict:
-    """The table row of generated/coefficients.json at nu0 (exact to 1e-9) and theta0."""
-    if not path.exists():
-        raise CoefficientError(f"{path.name} not found in generated/: run `make derive`")
-    doc = json.loads(path.read_text())
-    rows = [
-        r
-        for r in doc.get("table", [])
-        if abs(float(r["nu0"]) - nu0) < NU0_TOL and abs(float(r.get("theta0", 1.0)) - theta0) < NU0_TOL
-    ]
-    if not rows:
-        nus = sorted({float(r["nu0"]) for r in doc.get("table", [])})
-        span = f"{nus[0]:g} ... {nus[-1]:g}" if nus else "none"
-        raise CoefficientError(
-            f"no row for nu0 = {nu0:g}, theta0 = {theta0:g} in {path.name} (tabulated nu0: {span}, step 0.005)"
-        )
-    return rows[0]
-
-
-class D12Provider:
-    """D1(tau), D2(tau): call with a float or an array of stage times."""
-
-    def __call__(self, tau):  # pragma: no cover - interface
-        raise NotImplementedError
-
-    def describe(self) -> dict:  # pragma: no cover - interface
-        raise NotImplementedError
-
-    def values(self, taus: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """D1, D2 at every time of `taus` (any shape), as float arrays of that shape."""
-        taus = np.asarray(taus, dtype=float)
-        d1, d2 = self(taus)
-        return np.broadcast_to(np.asarray(d1, float), taus.shape), np.broadcast_to(np.asarray(d2, float), taus.shape)
+class ConvergenceError(ValueError):
+    """An equation whose uniform amplitude cannot saturate from the given data; the message says what to change."""
 
 
 @dataclass(frozen=True)
-class ConstantD12(D12Provider):
-    D1: float
-    D2: float
+class Coefficients:
+    """sigma_c, D, beta_bar, gamma_bar, eps of Eq. (16) or (17), the closure D1(tau), D2(tau), and their sources."""
 
-    def __call__(self, tau):
-        return self.D1, self.D2
-
-    def describe(self) -> dict:
-        return {"kind": "constant", "D1": self.D1, "D2": self.D2}
-
-
-@dataclass(frozen=True)
-class CallableD12(D12Provider):
-    """A user hook d12(tau) -> (D1, D2) on floats; called once per distinct stage time."""
-
-    fn: Callable[[float], tuple[float, float]]
-    label: str = "callable"
-
-    def __call__(self, tau):
-        if np.ndim(tau) == 0:
-            return self.fn(float(tau))
-        times, inverse = np.unique(np.asarray(tau, float), return_inverse=True)  # stages 2 and 3 share a time
-        out = np.array([self.fn(float(t)) for t in times], dtype=float).reshape(times.size, 2)[np.ravel(inverse)]
-        shape = np.shape(tau)
-        return out[:, 0].reshape(shape), out[:, 1].reshape(shape)
-
-    def describe(self) -> dict:
-        return {"kind": "callable", "label": self.label}
-
-
-@dataclass(frozen=True)
-class TableD12(D12Provider):
-    """Linear interpolation in tau of tabulated D1, D2; the last value beyond the table."""
-
-    tau: tuple[float, ...]
-    d1: tuple[float, ...]
-    d2: tuple[float, ...]
-    source: str = ""
-    meta: dict = field(default_factory=dict)
-
-    def __call__(self, tau):
-        t = np.asarray(tau, float)
-        v1, v2 = np.interp(t, self.tau, self.d1), np.interp(t, self.tau, self.d2)
-        return (float(v1), float(v2)) if t.ndim == 0 else (v1, v2)
-
-    def describe(self) -> dict:
-        return {
-            "kind": "table",
-            "source": self.source,
-            "interpolation": "linear in tau, held beyond the last point",
-            "tau_range": [self.tau[0], self.tau[-1]],
-            "at_tau": {f"{t:g}": [float(v) for v in self(t)] for t in (0.0, 0.7, 1.35)},
-            **self.meta,
-        }
-
-
-@dataclass(frozen=True)
-class ModuleD12(D12Provider):
-    """shearband.generated.hybrid.d12(tau, nu0, theta0) (closed form emitted by the derivation)."""
-
-    nu0: float
-    theta0: float
-
-    def _fn(self):
-        return importlib.import_module("shearband.generated.hybrid").d12
-
-    def __call__(self, tau):
-        return self._fn()(tau, self.nu0, self.theta0)
-
-    def describe(self) -> dict:
-        d = {"kind": "derived", "source": "shearband.generated.hybrid.d12", "nu0": self.nu0, "theta0": self.theta0}
-        d["at_tau"] = {f"{t:g}": [float(x) for x in self(t)] for t in (0.0, 0.7, 1.35)}
-        return d
-
-
-@dataclass(frozen=True)
-class ClosedFormD12(D12Provider):
-    """generated/hybrid.json closed form: D1 = D1_0 a(tau), D2 = D2_0 a(tau),
-    ln a = (S0 - sigma_c - D_T (q_xi^2 + q_c^2)) tau + D_T q_c q_xi tau^2 / eps - D_T q_xi^2 tau^3 / (3 eps^2)."""
-
-    D1_0: float
-    D2_0: float
-    S0: float
-    D_T: float
+    model: str
+    dim: int
     sigma_c: float
-    q_c: float
-    q_xi: float
+    D: float
+    beta_bar: float
+    gamma_bar: float
     eps: float
-    nu0: float
+    closure: Closure = field(default_factory=lambda: ConstantClosure(0.0, 0.0))
+    sources: Mapping[str, str] = field(default_factory=dict)
 
-    def log_a(self, tau):
-        t = np.asarray(tau, float)
-        lin = self.S0 - self.sigma_c - self.D_T * (self.q_xi**2 + self.q_c**2)
-        return (
-            lin * t
-            + self.D_T * self.q_c * self.q_xi * t**2 / self.eps
-            - self.D_T * self.q_xi**2 * t**3 / (3 * self.eps**2)
-        )
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model must be cubic or quintic, not {self.model!r}")
+        if self.dim not in (1, 2):
+            raise ValueError(f"dim must be 1 or 2, not {self.dim}")
 
-    def __call__(self, tau):
-        a = np.exp(self.log_a(tau))
-        if np.ndim(tau) == 0:
-            return float(self.D1_0 * a), float(self.D2_0 * a)
-        return self.D1_0 * a, self.D2_0 * a
+    @property
+    def c3(self) -> float:
+        """Cubic coefficient of the density amplitude (tau units): beta_bar / eps."""
+        return self.beta_bar / self.eps
 
-    def describe(self) -> dict:
+    @property
+    def c5(self) -> float:
+        """Quintic coefficient of the density amplitude (tau units): gamma_bar / eps."""
+        return self.gamma_bar / self.eps
+
+    @property
+    def quintic(self) -> float:
+        """The coefficient of A |A|^4 the equation integrates: eps gamma_bar in Eq. (17), 0 in Eq. (16)."""
+        return self.eps * self.gamma_bar if self.model == "quintic" else 0.0
+
+    @property
+    def equation(self) -> str:
+        return EQUATION[self.model]
+
+    def gain(self, R: float) -> float:
+        """G(R), R = |A|^2."""
+        return self.beta_bar * R + self.quintic * R * R
+
+    def uniform_rate(self, R: float) -> float:
+        """d ln|A| / d tau of a uniform state of |A|^2 = R: sigma_c + G(R)."""
+        return self.sigma_c + self.gain(R)
+
+    def amplitude_rate(self, R: float) -> float:
+        """Growth rate of an amplitude disturbance of the uniform steady state R: 2 R G'(R)."""
+        return 2 * R * (self.beta_bar + 2 * self.quintic * R)
+
+    def uniform_states(self) -> list[tuple[float, bool]]:
+        """(R, stable) of every uniform steady state R = |A|^2 > 0, increasing in R."""
+        b, g, s = self.beta_bar, self.quintic, self.sigma_c
+        if g == 0.0:
+            roots = [-s / b] if b != 0.0 else []
+        else:
+            disc = b * b - 4 * g * s
+            roots = [] if disc < 0 else [(-b + sg * math.sqrt(disc)) / (2 * g) for sg in (1.0, -1.0)]
+        return [(R, self.amplitude_rate(R) < 0) for R in sorted(r for r in roots if r > 0)]
+
+    def threshold_amplitude(self) -> float | None:
+        """|A| of the unstable uniform state that separates decay from growth when sigma_c < 0 (None otherwise)."""
+        states = self.uniform_states()
+        return math.sqrt(states[0][0]) if self.sigma_c < 0 and states else None
+
+    def saturated_state(self) -> float | None:
+        """R = |A|^2 of the largest stable uniform state (None: only A = 0, or unbounded growth)."""
+        stable = [R for R, ok in self.uniform_states() if ok]
+        return stable[-1] if stable else None
+
+    def saturated_amplitude(self) -> float | None:
+        """|A| of the largest stable uniform state."""
+        R = self.saturated_state()
+        return None if R is None else math.sqrt(R)
+
+    def uniform_linear_rates(self) -> list[float]:
+        """The rates the RK4 bound must cover on the uniform modes: sigma_c (about A = 0) and 2 R G'(R) about the
+        stable uniform state, if there is one (its phase mode has rate 0)."""
+        R = self.saturated_state()
+        return [self.sigma_c] + ([min(0.0, self.amplitude_rate(R))] if R is not None else [])
+
+    def convergence_note(self, amplitude: float) -> str:
+        """'' if the equation saturates; else why it still converges from data with max|A(0)| <= amplitude
+        (sigma_c < 0 and the data below half the threshold); ConvergenceError if neither holds."""
+        problem = self._divergence()
+        if not problem:
+            return ""
+        threshold = self.threshold_amplitude()
+        if threshold is not None and amplitude <= threshold / 2:
+            return (
+                f"sigma_c = {self.sigma_c:.6g} < 0 and max|A(0)| <= {amplitude:g} is below half the unstable"
+                f" uniform branch |A| = {threshold:.6g}: the run converges to A = 0 although the {self.model}"
+                " equation diverges above it"
+            )
+        raise ConvergenceError(problem)
+
+    def _divergence(self) -> str:
+        """Why the uniform amplitude can grow without bound ('' if it cannot): Eq. (16) needs beta_bar < 0,
+        Eq. (17) gamma_bar < 0 where beta_bar > 0 (the paper's regimes)."""
+        b, g = self.beta_bar, self.quintic
+        if self.model == "cubic" or g == 0.0:
+            if b > 0:
+                return (
+                    f"the cubic equation (16) does not converge for beta_bar = {b:g} > 0 (subcritical: |A|^2 A"
+                    " drives blow-up); use scene.model = 'quintic' (Eq. (17)), which needs gamma_bar < 0"
+                )
+            if b == 0 and self.sigma_c > 0:
+                return f"beta_bar = 0 with sigma_c = {self.sigma_c:g} > 0: the cubic equation grows without bound"
+            return ""
+        if g > 0 and b > 0:
+            return (
+                f"neither equation converges: beta_bar = {b:g} > 0 and gamma_bar = {self.gamma_bar:g} > 0"
+                " (the paper's dense regime nu0 > 0.275)"
+            )
+        if g > 0:
+            return (
+                f"the quintic equation (17) does not converge for gamma_bar = {self.gamma_bar:g} > 0 (eps gamma_bar"
+                f" |A|^4 A drives blow-up); with beta_bar = {b:g} <= 0 use scene.model = 'cubic' (Eq. (16))"
+            )
+        return ""
+
+    def with_dim(self, dim: int) -> Coefficients:
+        return replace(self, dim=dim)
+
+    def as_dict(self) -> dict:
+        """The record of summary.json: both conventions of the nonlinear coefficients, the closure, the sources."""
         return {
-            "kind": "derived",
-            "source": "generated/hybrid.json (closed form, assumptions H1-H3 of derive/hybrid.py)",
-            "formula": "D1 = D1_0 a(tau), D2 = D2_0 a(tau), ln a = (S0 - sigma_c - D_T (q_xi^2 + q_c^2)) tau"
-            " + D_T q_c q_xi tau^2 / eps - D_T q_xi^2 tau^3 / (3 eps^2)",
-            **{k: getattr(self, k) for k in ("nu0", "D1_0", "D2_0", "S0", "D_T", "sigma_c", "q_c", "q_xi", "eps")},
-            "at_tau": {f"{t:g}": [float(v) for v in self(t)] for t in (0.0, 0.7, 1.35)},
+            "model": self.model,
+            "equation": self.equation,
+            "sigma_c": self.sigma_c,
+            "D": self.D,
+            "beta_bar": self.beta_bar,
+            "gamma_bar": self.gamma_bar if self.model == "quintic" else None,
+            "c3": self.c3,
+            "c5": self.c5 if self.model == "quintic" else None,
+            "eps": self.eps,
+            "convention": "beta_bar = eps c3, gamma_bar = eps c5; c3, c5 of the density amplitude (tau units),"
+            " beta_bar, gamma_bar of the paper's amplitude A/eps^(1/2) that Eqs. (16)-(17) integrate",
+            "D1_D2": self.closure.describe(),
+            "sources": dict(self.sources),
         }
 
 
-def derived_d12(nu0: float, theta0: float = 1.0, eps: float = 0.01) -> D12Provider:
-    """The derived D1(tau), D2(tau) at nu0 (and eps), or CoefficientError saying what is missing."""
+# --- where a scene's coefficients come from ---------------------------------------------------------------
+@dataclass(frozen=True)
+class Resolution:
+    """The coefficients of a scene, and the run decisions they imply."""
+
+    coefficients: Coefficients
+    convergence: str = ""  # why a run that could diverge is allowed (sigma_c < 0, small initial data)
+    forced: tuple[str, ...] = ()  # refusals run past with --force
+
+
+def _derived_row(scene: Scene) -> tuple[dict, str]:
+    """sigma_c, D, c3, c5 of the scene's (nu0, theta0) in the paper's box, and the label of their source."""
+    if scene.L is not None and abs(scene.eps * scene.L - 2.0) > 1e-12:
+        raise SceneError(
+            f"derived coefficients are tabulated for the paper's box L = 2/eps only (physics.L = {scene.L:g});"
+            " give them with coefficients.source = 'explicit'"
+        )
     try:
-        mod = importlib.import_module("shearband.generated.hybrid")
-    except ImportError:
-        mod = None
-    if mod is not None and hasattr(mod, "d12"):
-        return ModuleD12(nu0, theta0)
-    if HYBRID_JSON.exists():
-        doc = json.loads(HYBRID_JSON.read_text())
-        for r in doc.get("table", []):
-            if abs(float(r["nu0"]) - nu0) < NU0_TOL and abs(float(r.get("theta0", 1.0)) - theta0) < NU0_TOL:
-                closed = ("D1_0", "D2_0", "S0", "D_T", "sigma_c", "q_c")
-                if all(r.get(k) is not None for k in closed) and "q_xi" in doc:
-                    return ClosedFormD12(*(float(r[k]) for k in closed), float(doc["q_xi"]), float(eps), nu0)
-                if all(r.get(k) is not None for k in ("tau", "D1", "D2")):
-                    return TableD12(tuple(r["tau"]), tuple(r["D1"]), tuple(r["D2"]), source="generated/hybrid.json")
-                raise CoefficientError(f"generated/hybrid.json row for nu0 = {nu0:g} has null D1/D2 data")
-        raise CoefficientError(f"generated/hybrid.json has no D1/D2 row for nu0 = {nu0:g}, theta0 = {theta0:g}")
-    raise CoefficientError(
-        "D1/D2 = 'derived' needs the hybrid-approach coefficients (generated/hybrid.json or generated/hybrid.py),"
-        " which are not derived yet: set coefficients.D1 and coefficients.D2 to numbers"
-    )
+        row = tables.coefficient_row(scene.nu0, scene.theta0)
+    except tables.TableError as exc:
+        raise SceneError(str(exc)) from None
+    return row, f"generated/coefficients.json (nu0 = {row['nu0']:g}, theta0 = {row.get('theta0', 1.0):g})"
+
+
+def _closure(scene: Scene) -> tuple[Closure, str]:
+    vals = scene.coeff_values
+    d1, d2 = vals.get("D1", "derived"), vals.get("D2", "derived")
+    if scene.dim == 1 and "D1" not in vals and "D2" not in vals:
+        return ConstantClosure(0.0, 0.0), "none (1D: no xi dependence)"
+    if isinstance(d1, str) or isinstance(d2, str):
+        if not (isinstance(d1, str) and isinstance(d2, str)):
+            raise SceneError("D1 and D2 must both be 'derived' or both numbers")
+        try:
+            return HybridClosure.derived(scene.nu0, scene.theta0, scene.eps), "derived"
+        except tables.TableError as exc:
+            raise SceneError(str(exc)) from None
+    overridden = {"coefficients.D1", "coefficients.D2"} & set(scene.overrides)
+    return ConstantClosure(float(d1), float(d2)), "override" if overridden else "scene"
+
+
+def resolve(scene: Scene, closure: Closure | None = None, force: bool = False) -> Resolution:
+    """The coefficients of a scene: the derived row with overrides, or the explicit numbers.
+
+    beta_bar, gamma_bar may be given directly or as c3, c5 (converted with the scene's eps). A `closure`
+    handed in replaces whatever the scene says about D1, D2. force=True turns the convergence refusal into
+    a recorded warning: the run then shows what the equation does, and blow-up detection stops it.
+    """
+    vals = dict(scene.coeff_values)
+    row, row_source = _derived_row(scene) if scene.coeff_source == "derived" else ({}, "")
+    eps = scene.eps
+    out: dict[str, float] = {}
+    sources: dict[str, str] = {}
+
+    def origin(key: str) -> str:
+        return "override" if f"coefficients.{key}" in scene.overrides else "scene"
+
+    for k, own in (("sigma_c", None), ("D", None), ("beta_bar", "c3"), ("gamma_bar", "c5")):
+        needed = k != "gamma_bar" or scene.model == "quintic"
+        if k in vals:
+            out[k], sources[k] = float(vals[k]), origin(k)
+        elif own and own in vals:
+            out[k], sources[k] = eps * float(vals[own]), f"{origin(own)}: {own} = {float(vals[own]):g} times eps"
+        elif row.get(own or k) is not None:
+            # The table holds c3, c5 of the density amplitude; Eqs. (16)-(17) integrate the paper's amplitude
+            # A / eps^(1/2), whose coefficients are beta_bar = eps c3, gamma_bar = eps c5.
+            out[k] = (eps if own else 1.0) * float(row[own or k])
+            sources[k] = row_source + (f", {own} times eps = {eps:g}" if own else "")
+        elif needed:
+            raise SceneError(
+                f"{k} at nu0 = {scene.nu0:g} is not derived in generated/coefficients.json:"
+                f" set it, e.g. --set coefficients.{k}=VALUE"
+            )
+    if out["D"] < 0:
+        raise SceneError(f"D = {out['D']:g} < 0: backward diffusion, Eq. (16) is ill-posed")
+    if closure is None:
+        closure, sources["D1_D2"] = _closure(scene)
+    else:
+        sources["D1_D2"] = "hook"
+    c = Coefficients(
+        model=scene.model, dim=scene.dim, sigma_c=out["sigma_c"], D=out["D"], beta_bar=out["beta_bar"],
+        gamma_bar=out.get("gamma_bar", 0.0), eps=eps, closure=closure, sources=sources,
+    )  # fmt: skip
+    try:
+        return Resolution(c, convergence=c.convergence_note(scene.initial.amplitude))
+    except ConvergenceError as exc:
+        if not force:
+            raise SceneError(f"{exc} (--force runs it anyway)") from None
+        return Resolution(c, forced=(str(exc),))

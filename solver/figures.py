@@ -1,15 +1,19 @@
-"""Figures of a run, from its output files only (summary.json and fields/*.npz), matplotlib Agg.
+"""Figures of a run, from its output files only (summary.json, fields/*.h5, series.h5), matplotlib Agg.
 
-fig1_maps.png      |A(xi, zeta)| at the requested snapshot times (the paper's Fig. 1)
-fig2_profiles.png  the xi-average of |A| against zeta at those times (Fig. 2)
-fig3_steady.png    the final (steady, or at the tau cap) xi-averaged |A| against zeta (Fig. 3)
+fig_maps.png       |A(xi, zeta)| at up to MAX_MAPS times (the paper's Fig. 1): figures.times if the scene
+                   lists them, else where max|A| reached 10 %, 50 %, 90 % of the saturated amplitude and the
+                   final field (a growing run), else the requested snapshots (a decaying run)
+fig_profiles.png   the xi-average of |A| against zeta at those times (Fig. 2)
+fig_final.png      the final xi-averaged |A| against zeta, titled steady only for finished-steady (Fig. 3)
+fig_amplitude.png  max|A| and mean|A| against tau, log scale
 
-`compare_steady(run_dirs, png)` overlays the final profiles of several runs, as the paper's Fig. 3
-does for nu0 = 0.20 and 0.26. Titles name the scene, the equation, nu0 and every override.
+`compare_final(run_dirs, png)` overlays the final profiles of several runs, as the paper's Fig. 3 does
+for nu0 = 0.20 and 0.26. Titles name the scene, the equation, nu0, the grid and every override.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -18,112 +22,175 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib import ticker  # noqa: E402
 
-from .output import read_snapshot, read_summary  # noqa: E402
+from shearband.rundir import atomic  # noqa: E402
 
+from .output import SERIES, read_series, read_snapshot, read_summary  # noqa: E402
+
+MAX_MAPS = 4
 MARKERS = ("s", "o", "^", "D", "v", "P")
+TITLE_PT = 11
+plt.rcParams.update({"font.size": 10, "axes.titlesize": TITLE_PT, "axes.labelsize": 11})
+
+
+def sci(x: float, _pos: object = None) -> str:
+    """x in mathtext scientific notation, 2 significant digits: $3.1\\times10^{-19}$, $0$, $2.5$."""
+    if x == 0 or not math.isfinite(x):
+        return "$0$" if x == 0 else f"${x}$"
+    e = math.floor(math.log10(abs(x)))
+    if -2 <= e <= 2:
+        return f"${x:.3g}$"
+    m = x / 10**e
+    return f"${m:.2g}\\times10^{{{e}}}$"
+
+
+def amplitude_symbol(summary: dict) -> str:
+    """The paper's symbol: |A-bar_1| for Eq. (16), |A-check| for Eq. (17)."""
+    return r"|\bar A_1|" if summary["scene"]["model"] == "cubic" else r"|\check A|"
 
 
 def _title(summary: dict, what: str) -> str:
     sc = summary["scene"]
-    t = f"{sc['name']}: {what}  (Eq. {sc['equation']}, nu0 = {sc['nu0']:g}, "
-    t += f"{sc['grid']['n']} pts, dtau = {sc['time']['dtau']:g})"
+    n = sc["grid"]["n"]
+    grid = f"{n} $\\times$ {n}" if sc["dim"] == 2 else f"1D, {n} points"
+    t = f"{sc['name']}: {what}\nEq. {sc['equation']}, $\\nu_0 = {sc['nu0']:g}$, {grid}, "
+    t += f"{summary['method']['name']} method, $d\\tau = {sc['time']['dtau']:g}$"
+    c = summary["coefficients"]
+    t += f"\n$\\sigma_c = {c['sigma_c']:.4g}$, $\\bar D = {c['D']:.4g}$, $\\bar\\beta = {c['beta_bar']:.4g}$"
+    if sc["model"] == "quintic":
+        t += f", $\\bar\\gamma = {c['gamma_bar']:.4g}$"
     ov = summary.get("overrides") or {}
     if ov:
         t += "\noverrides: " + ", ".join(f"{k}={v}" for k, v in sorted(ov.items()))
-    c = summary["coefficients"]
-    t += f"\nsigma_c = {c['sigma_c']:.4g}, D = {c['D']:.4g}, beta_bar = {c['beta_bar']:.4g}"
-    if sc["model"] == "quintic":
-        t += f", gamma_bar = {c['gamma_bar']:.4g}, eps = {c['eps']:g}"
-    if summary.get("status") == "blown-up":
-        t += "  [BLOWN UP]"
-    if c.get("forced_past") or summary.get("stability", {}).get("forced"):
-        t += "  [--force]"
-    return t
-
-
-def _scale(ax, profiles: list[np.ndarray]) -> None:
-    """Log scale when the curves span more than two decades (decaying runs), linear otherwise."""
-    peaks = [float(p.max()) for p in profiles if p.size]
-    if peaks and min(peaks) > 0 and max(peaks) / min(peaks) > 100:
-        ax.set_yscale("log")
+    flags = [f for f, on in (("BLOWN UP", summary.get("status") == "blown-up"),
+                             ("--force", bool(summary.get("forced_past")))) if on]  # fmt: skip
+    return t + (f"  [{', '.join(flags)}]" if flags else "")
 
 
 def _profile(A: np.ndarray) -> np.ndarray:
     return np.abs(A).mean(axis=0)
 
 
+def map_entries(summary: dict) -> list[dict]:
+    """The snapshots the maps show (at most MAX_MAPS), in time order."""
+    snaps = summary["snapshots"]
+    wanted = summary["scene"].get("figure_times") or []
+    if wanted:
+        chosen = [e for e in snaps if e.get("requested_tau") in wanted]
+    elif any(e["kind"] == "figure" for e in snaps):
+        chosen = [e for e in snaps if e["kind"] == "figure"] + [e for e in snaps if e["kind"] == "final"][-1:]
+    else:
+        chosen = [e for e in snaps if e["kind"] == "requested"] or [e for e in snaps if e["kind"] == "initial"]
+    if len(chosen) > MAX_MAPS:
+        idx = np.unique(np.linspace(0, len(chosen) - 1, MAX_MAPS).round().astype(int))
+        chosen = [chosen[i] for i in idx]
+    return sorted(chosen, key=lambda e: e["tau"])
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    with atomic.replacing(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _maps(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path:
+    sym = amplitude_symbol(s)
+    k = len(data)
+    fig, axes = plt.subplots(1, k, figsize=(3.9 * k + 0.6, 4.9), squeeze=False, layout="constrained")
+    ext = s["scene"]["grid"]["extent"] / 2
+    for ax, d, e in zip(axes[0], data, entries, strict=True):
+        A = np.abs(d["A"])
+        im = ax.imshow(A.T, origin="lower", extent=[-ext, ext, -ext, ext], cmap="viridis",
+                       aspect="auto" if A.shape[0] == 1 else "equal")  # fmt: skip
+        ax.set_xlabel(r"$\xi$")
+        ax.set_ylabel(r"$\zeta$")
+        ax.set_title(f"$\\tau = {e['tau']:.4g}$")
+        cb = fig.colorbar(im, ax=ax, shrink=0.8, format=ticker.FuncFormatter(sci))
+        cb.set_label(f"${sym}$")
+    fig.suptitle(_title(s, f"${sym}(\\xi, \\zeta)$"), fontsize=TITLE_PT)
+    return _save(fig, run_dir / "fig_maps.png")
+
+
+def _profiles(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path:
+    sym = amplitude_symbol(s)
+    fig, ax = plt.subplots(figsize=(7.2, 5.6), layout="constrained")
+    curves = [_profile(d["A"]) for d in data]
+    peaks = [float(p.max()) for p in curves if p.size]
+    if peaks and min(peaks) > 0 and max(peaks) / min(peaks) > 100:
+        ax.set_yscale("log")
+    else:
+        ax.yaxis.set_major_formatter(ticker.FuncFormatter(sci))
+    for i, (d, e, prof) in enumerate(zip(data, entries, curves, strict=True)):
+        ax.plot(d["zeta"], prof, marker=MARKERS[i % len(MARKERS)], mfc="none", ms=4, lw=0.8,
+                label=f"$\\tau = {e['tau']:.4g}$")  # fmt: skip
+    ax.set_xlabel(r"$\zeta$")
+    ax.set_ylabel(f"$\\langle {sym} \\rangle_\\xi$")
+    ax.legend()
+    ax.set_title(_title(s, f"$\\xi$-averaged ${sym}$"))
+    return _save(fig, run_dir / "fig_profiles.png")
+
+
+def _final(s: dict, run_dir: Path) -> Path:
+    sym = amplitude_symbol(s)
+    final = [e for e in s["snapshots"] if e["kind"] in ("final", "interrupted")] or s["snapshots"][-1:]
+    d = read_snapshot(run_dir, final[-1])
+    prof = _profile(d["A"])
+    status = s.get("status", "")
+    what = {"finished-steady": "steady amplitude", "decayed": f"decayed to $A = 0$ (max ${sym}$ = {sci(prof.max())})",
+            "tau-end": "final amplitude at the $\\tau$ cap (not steady)"}.get(status, f"final amplitude ({status})")
+    fig, ax = plt.subplots(figsize=(7.2, 5.6), layout="constrained")
+    ax.plot(d["zeta"], prof, "o-", ms=3, lw=0.8, label=f"$\\tau = {d['tau']:.4g}$ ({status})")
+    ax.yaxis.set_major_formatter(ticker.FuncFormatter(sci))
+    ax.set_xlabel(r"$\zeta$")
+    ax.set_ylabel(f"$\\langle {sym} \\rangle_\\xi$")
+    ax.legend()
+    ax.set_title(_title(s, what))
+    return _save(fig, run_dir / "fig_final.png")
+
+
+def _amplitude(s: dict, run_dir: Path) -> Path:
+    sym = amplitude_symbol(s)
+    ser = read_series(run_dir / SERIES)
+    fig, ax = plt.subplots(figsize=(7.2, 5.0), layout="constrained")
+    for key, label, style in (("max_abs", f"max ${sym}$", "-"), ("mean_abs", f"mean ${sym}$", "--")):
+        y = ser[key]
+        ok = y > 0
+        ax.plot(ser["tau"][ok], y[ok], style, lw=1.2, label=label)
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\tau$")
+    ax.set_ylabel(f"${sym}$")
+    for e in s["snapshots"]:
+        if e["kind"] == "requested":
+            ax.axvline(e["tau"], color="0.8", lw=0.8, zorder=-1)
+    ax.legend()
+    ax.set_title(_title(s, "amplitude against time"))
+    return _save(fig, run_dir / "fig_amplitude.png")
+
+
 def make_all(run_dir: Path) -> list[Path]:
-    """Write the three figures of a run directory; returns their paths."""
+    """Write the four figures of a run directory; returns their paths."""
     run_dir = Path(run_dir)
     s = read_summary(run_dir)
-    snaps = s["snapshots"]
-    req = [e for e in snaps if e["kind"] == "requested"] or [e for e in snaps if e["kind"] == "initial"]
-    data = [read_snapshot(run_dir, e) for e in req]
-    paths = []
-
-    k = len(data)
-    fig, axes = plt.subplots(1, k, figsize=(4.2 * k + 0.8, 4.6), squeeze=False)
-    for ax, d, e in zip(axes[0], data, req, strict=True):
-        A = np.abs(d["A"])
-        ext = [-1, 1, -1, 1]
-        im = ax.imshow(A.T, origin="lower", extent=ext, aspect="auto" if A.shape[0] == 1 else "equal", cmap="viridis")
-        ax.set_xlabel("xi")
-        ax.set_ylabel("zeta")
-        ax.set_title(f"|A| at tau = {e['tau']:.4g}")
-        fig.colorbar(im, ax=ax, shrink=0.8)
-    fig.suptitle(_title(s, "|A| maps"), fontsize=8)
-    fig.tight_layout()
-    paths.append(run_dir / "fig1_maps.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    _scale(ax, [_profile(d["A"]) for d in data])
-    for i, (d, e) in enumerate(zip(data, req, strict=True)):
-        ax.plot(d["zeta"], _profile(d["A"]), marker=MARKERS[i % len(MARKERS)], mfc="none", ms=4, lw=0.8,
-                label=f"tau = {e['tau']:.4g}")  # fmt: skip
-    ax.set_xlabel("zeta")
-    ax.set_ylabel("<|A|>_xi")
-    ax.legend()
-    ax.set_title(_title(s, "xi-averaged |A|"), fontsize=7)
-    fig.tight_layout()
-    paths.append(run_dir / "fig2_profiles.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
-
-    final = [e for e in snaps if e["kind"] == "final"] or snaps[-1:]
-    d = read_snapshot(run_dir, final[-1])
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    steady = s.get("steady", {}).get("reached")
-    lab = f"tau = {d['tau']:.4g} ({'steady' if steady else s.get('status', '')})"
-    ax.plot(d["zeta"], _profile(d["A"]), "o-", ms=3, lw=0.8, label=lab)
-    ax.set_xlabel("zeta")
-    ax.set_ylabel("<|A|>_xi")
-    ax.legend()
-    ax.set_title(_title(s, "steady amplitude" if steady else "final amplitude (not steady)"), fontsize=7)
-    fig.tight_layout()
-    paths.append(run_dir / "fig3_steady.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
-    return paths
+    entries = map_entries(s)
+    data = [read_snapshot(run_dir, e) for e in entries]
+    return [_maps(s, run_dir, entries, data), _profiles(s, run_dir, entries, data), _final(s, run_dir),
+            _amplitude(s, run_dir)]  # fmt: skip
 
 
-def compare_steady(run_dirs: Sequence[Path], png: Path) -> Path:
+def compare_final(run_dirs: Sequence[Path], png: Path) -> Path:
     """Final xi-averaged |A| of several runs on one plot (the paper's Fig. 3 shows nu0 = 0.20 and 0.26)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = plt.subplots(figsize=(7.2, 5.6), layout="constrained")
     for i, r in enumerate(run_dirs):
         s = read_summary(Path(r))
         e = [x for x in s["snapshots"] if x["kind"] == "final"][-1]
         d = read_snapshot(Path(r), e)
-        ov = s.get("overrides") or {}
-        lab = f"{s['scene']['name']} (nu0 = {s['scene']['nu0']:g}, tau = {e['tau']:.3g}{', overrides' if ov else ''})"
+        ov = ", overrides" if s.get("overrides") else ""
+        lab = f"{s['scene']['name']} ($\\nu_0 = {s['scene']['nu0']:g}$, $\\tau = {e['tau']:.3g}${ov})"
         ax.plot(d["zeta"], _profile(d["A"]), marker="o", mfc="none" if i == 0 else None, ms=3, lw=0.8, label=lab)
-    ax.set_xlabel("zeta")
-    ax.set_ylabel("<|A|>_xi")
-    ax.legend(fontsize=7)
-    ax.set_title("steady amplitudes", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    return Path(png)
+    ax.set_xlabel(r"$\zeta$")
+    ax.set_ylabel(r"$\langle |A| \rangle_\xi$")
+    ax.legend(fontsize=9)
+    ax.set_title("final amplitudes")
+    return _save(fig, Path(png))

@@ -1,14 +1,17 @@
-"""The compiled TDGL kernels (generated/tdgl_kernels*.pyx), picked for this CPU.
+"""The compiled TDGL kernels (generated/tdgl_kernels*.pyx), picked for this CPU and checked against their source.
 
 Two builds of the same generated source exist on x86-64: `tdgl_kernels` (baseline flags, runs
 anywhere) and `tdgl_kernels_avx2` (-mavx2 -mfma). The AVX2 build is used only when the CPU reports
-both features; SHEARBAND_KERNELS=baseline (or =avx2) forces the choice.
+both features; SHEARBAND_KERNELS=baseline (or =avx2) forces the choice. A compiled module whose
+INPUT_DIGEST differs from the stamp of generated/tdgl_kernels.pyx was built from an older source and is
+refused (rebuild with `make setup`).
 """
 
 from __future__ import annotations
 
 import importlib
 import os
+import re
 from functools import cache
 from pathlib import Path
 from types import ModuleType
@@ -41,11 +44,33 @@ def cpu_has_avx2() -> bool:
     return "avx2" in flags and ("fma3" in flags or "fma" in flags)
 
 
+def source_digest() -> str:
+    """The input digest stamped in generated/tdgl_kernels.pyx (the source the kernels must be built from)."""
+    import shearband.generated as g
+
+    pyx = Path(g.__file__).resolve().parent / "tdgl_kernels.pyx"
+    match = re.search(r"^# Inputs: .*, sha256 ([0-9a-f]{64})$", pyx.read_text(), re.M)
+    if match is None:
+        raise KernelError("generated/tdgl_kernels.pyx carries no stamp: run `make derive`")
+    return match[1]
+
+
 def _import(name: str) -> ModuleType:
     try:
-        return importlib.import_module(f"shearband.generated.{name}")
+        mod = importlib.import_module(f"shearband.generated.{name}")
     except ImportError as exc:
         raise KernelError(f"compiled kernels shearband.generated.{name} not built ({exc}); run `make setup`") from exc
+    if getattr(mod, "INPUT_DIGEST", None) != source_digest():
+        raise KernelError(
+            f"compiled kernels shearband.generated.{name} were built from another generated/tdgl_kernels.pyx"
+            " (its stamp differs): run `make setup`"
+        )
+    return mod
+
+
+def counts(variant: str) -> dict:
+    """Per-point flop and byte counts of each stage of a variant, as derive/codegen.py printed them."""
+    return module().COUNTS[variant]
 
 
 @cache

@@ -8,18 +8,18 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 
 from shearband.generated import model
 
-from .state import State, check_nu0, check_theta0
+from . import tables
+from .homogeneous import HomogeneousState, check_nu0, check_theta0
 
 N_MODES = 8
 
 
-def eigenvalues(state: State, kx: float, ky: float) -> np.ndarray:
+def eigenvalues(state: HomogeneousState, kx: float, ky: float) -> np.ndarray:
     """Eigenvalues of L(k, eps) at wavevector (kx, ky), units of t, largest real part first."""
     L = np.array(model.operator(state.nu0, state.e, state.theta0, state.eps, kx, ky), dtype=complex)
     ev = np.linalg.eigvals(L)
@@ -59,39 +59,36 @@ def coefficient_row(nu0: float, theta0: float = 1.0) -> dict[str, float]:
     }
 
 
-COEFFICIENTS_JSON = Path(__file__).resolve().parent.parent / "generated" / "coefficients.json"
+def nonlinear_coefficients(nu0: float, theta0: float = 1.0, eps: float = 0.01) -> dict[str, object]:
+    """c3, c5 (tau units), beta_bar = eps c3, gamma_bar = eps c5 and gap_ok at nu0 from generated/coefficients.json.
 
-
-def nonlinear_coefficients(nu0: float, theta0: float = 1.0) -> dict[str, object]:
-    """beta_bar, gamma_bar and gap_ok at nu0 from generated/coefficients.json (theta0 = 1 only).
-
-    The weakly nonlinear expansion runs at derivation time (30 digits, derive/multiscale.py). Between
-    table rows (every 0.005) the values are interpolated with a 4-point Lagrange cubic in nu0, and
-    `interpolation_error` is its difference from the 3-point quadratic through the nearest rows.
+    Tabulated at theta0 = 1 in the paper's box. Between table rows (every 0.005) the values are interpolated
+    with a 4-point Lagrange cubic in nu0, and `*_interpolation_error` is its difference from the 3-point
+    quadratic through the nearest rows.
     """
     if abs(theta0 - 1.0) > 1e-12:
-        return {"beta_bar": None, "gamma_bar": None, "note": "beta_bar, gamma_bar are tabulated at theta0 = 1 only"}
-    rows = json.loads(COEFFICIENTS_JSON.read_text())["table"]
+        return {"c3": None, "c5": None, "note": "c3, c5 are tabulated at theta0 = 1 only"}
+    rows = json.loads(tables.COEFFICIENTS_JSON.read_text())["table"]
     nus = np.array([r["nu0"] for r in rows])
     exact = np.flatnonzero(np.abs(nus - nu0) < 1e-9)
     if exact.size:
         r = rows[int(exact[0])]
-        return {"beta_bar": r["beta_bar"], "gamma_bar": r["gamma_bar"], "gap_ok": r["gap_ok"]}
-    if not nus[0] <= nu0 <= nus[-1]:
-        return {
-            "beta_bar": None,
-            "gamma_bar": None,
-            "note": f"beta_bar, gamma_bar are tabulated for {nus[0]:g} <= nu0 <= {nus[-1]:g}",
-        }
-    i = int(np.clip(np.searchsorted(nus, nu0) - 2, 0, len(nus) - 4))
-    out: dict[str, object] = {}
-    for key in ("beta_bar", "gamma_bar"):
-        y = np.array([rows[j][key] for j in range(i, i + 4)])
-        x = nus[i : i + 4]
-        cubic = float(np.polyval(np.polyfit(x, y, 3), nu0))
-        near = np.argsort(np.abs(x - nu0))[:3]
-        quad = float(np.polyval(np.polyfit(x[near], y[near], 2), nu0))
-        out[key] = cubic
-        out[f"{key}_interpolation_error"] = abs(cubic - quad)
-    out["gap_ok"] = all(rows[j]["gap_ok"] for j in range(i, i + 4))
+        out: dict[str, object] = {"c3": r["c3"], "c5": r["c5"], "gap_ok": r["gap_ok"]}
+    elif not nus[0] <= nu0 <= nus[-1]:
+        return {"c3": None, "c5": None, "note": f"c3, c5 are tabulated for {nus[0]:g} <= nu0 <= {nus[-1]:g}"}
+    else:
+        i = int(np.clip(np.searchsorted(nus, nu0) - 2, 0, len(nus) - 4))
+        out = {}
+        for key in ("c3", "c5"):
+            y = np.array([rows[j][key] for j in range(i, i + 4)])
+            x = nus[i : i + 4]
+            cubic = float(np.polyval(np.polyfit(x, y, 3), nu0))
+            near = np.argsort(np.abs(x - nu0))[:3]
+            quad = float(np.polyval(np.polyfit(x[near], y[near], 2), nu0))
+            out[key] = cubic
+            out[f"{key}_interpolation_error"] = abs(cubic - quad)
+        out["gap_ok"] = all(rows[j]["gap_ok"] for j in range(i, i + 4))
+    out["eps"] = eps
+    out["beta_bar"] = eps * float(out["c3"])  # type: ignore[arg-type]
+    out["gamma_bar"] = eps * float(out["c5"])  # type: ignore[arg-type]
     return out

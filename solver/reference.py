@@ -10,78 +10,47 @@ variant (dim = 1) drops the d_xi terms and treats each row as a zeta line.
 
 RK4 (classic): k1 = F(A, tau), k2 = F(A + dtau/2 k1, tau + dtau/2), k3 = F(A + dtau/2 k2, tau + dtau/2),
 k4 = F(A + dtau k3, tau + dtau), A += dtau/6 (k1 + 2 k2 + 2 k3 + k4); D1, D2 are evaluated at each
-stage's time by `d12(tau) -> (D1, D2)`.
+stage's time by the closure `c.closure(tau) -> (D1, D2)`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
-
 import numpy as np
 
-
-@dataclass(frozen=True)
-class Model:
-    """Coefficients of one run (D1, D2 come from d12 at each stage)."""
-
-    model: str  # "cubic" (Eq. 16) or "quintic" (Eq. 17)
-    dim: int  # 2, or 1 (zeta only)
-    sigma_c: float
-    D: float
-    beta_bar: float
-    gamma_bar: float = 0.0
-    eps: float = 0.01
-
-    def __post_init__(self) -> None:
-        if self.model not in ("cubic", "quintic"):
-            raise ValueError(f"model must be cubic or quintic, not {self.model!r}")
-        if self.dim not in (1, 2):
-            raise ValueError(f"dim must be 1 or 2, not {self.dim}")
+from .coefficients import Coefficients
 
 
-def spacing(n: int) -> float:
-    """Grid spacing of the box [-1, 1) with n points."""
-    return 2.0 / n
-
-
-def rhs(A: np.ndarray, m: Model, D1: float, D2: float, h: float) -> np.ndarray:
+def rhs(A: np.ndarray, c: Coefficients, D1: float, D2: float, h: float) -> np.ndarray:
     """F(A) on the periodic grid (a new array)."""
     A = np.asarray(A, dtype=np.complex128)
     zp, zm = np.roll(A, -1, axis=1), np.roll(A, 1, axis=1)  # A[i, j+1], A[i, j-1]
-    F = m.sigma_c * A + m.D * (zp - 2 * A + zm) / h**2  # Eq. (20)
-    if m.dim == 2:
+    F = c.sigma_c * A + c.D * (zp - 2 * A + zm) / h**2  # Eq. (20)
+    if c.dim == 2:
         xp, xm = np.roll(A, -1, axis=0), np.roll(A, 1, axis=0)  # A[i+1, j], A[i-1, j]
         F += D1 * (xp - 2 * A + xm) / h**2  # Eq. (18)
         pp, pm = np.roll(zp, -1, axis=0), np.roll(zm, -1, axis=0)  # A[i+1, j+1], A[i+1, j-1]
         mp, mm = np.roll(zp, 1, axis=0), np.roll(zm, 1, axis=0)  # A[i-1, j+1], A[i-1, j-1]
         F += D2 * (pp - pm - mp + mm) / (4 * h**2)  # Eq. (19)
     s = (A * A.conj()).real
-    F += m.beta_bar * A * s
-    if m.model == "quintic":
-        F += m.eps * m.gamma_bar * A * s**2
+    F += c.beta_bar * A * s
+    if c.model == "quintic":
+        F += c.eps * c.gamma_bar * A * s**2
     return F
 
 
-D12 = Callable[[float], tuple[float, float]]
-
-
-def rk4_step(A: np.ndarray, tau: float, dtau: float, m: Model, d12: D12, h: float) -> np.ndarray:
-    """One classic RK4 step from tau (a new array)."""
-    k1 = rhs(A, m, *d12(tau), h)
-    k2 = rhs(A + 0.5 * dtau * k1, m, *d12(tau + 0.5 * dtau), h)
-    k3 = rhs(A + 0.5 * dtau * k2, m, *d12(tau + 0.5 * dtau), h)
-    k4 = rhs(A + dtau * k3, m, *d12(tau + dtau), h)
+def rk4_step(A: np.ndarray, tau: float, dtau: float, c: Coefficients, h: float) -> np.ndarray:
+    """One classic RK4 step from tau (a new array); D1, D2 from c.closure at each stage's time."""
+    d12 = c.closure
+    k1 = rhs(A, c, *d12(tau), h)
+    k2 = rhs(A + 0.5 * dtau * k1, c, *d12(tau + 0.5 * dtau), h)
+    k3 = rhs(A + 0.5 * dtau * k2, c, *d12(tau + 0.5 * dtau), h)
+    k4 = rhs(A + dtau * k3, c, *d12(tau + dtau), h)
     return A + dtau / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-def integrate(A: np.ndarray, tau0: float, dtau: float, nsteps: int, m: Model, d12: D12, h: float) -> np.ndarray:
+def integrate(A: np.ndarray, tau0: float, dtau: float, nsteps: int, c: Coefficients, h: float) -> np.ndarray:
     """nsteps RK4 steps from tau0; step n starts at tau0 + n dtau (no accumulated time error)."""
     A = np.array(A, dtype=np.complex128)
     for n in range(nsteps):
-        A = rk4_step(A, tau0 + n * dtau, dtau, m, d12, h)
+        A = rk4_step(A, tau0 + n * dtau, dtau, c, h)
     return A
-
-
-def constant_d12(D1: float, D2: float) -> D12:
-    return lambda tau: (D1, D2)

@@ -1,31 +1,37 @@
 """`shearband run SCENE`: validate, check stability, step to the snapshots and on to a steady state.
 
-Order of work: the scene and its coefficients are validated, the linear RK4 bound is checked (refusal
-above it unless force), the initial field is written as the tau = 0 snapshot, then the run steps in
-chunks to each requested snapshot time (the nearest step: tau = k dtau) and, after the last one, on
-until the steady-state test passes or tau_end (the cap) is reached:
+Order of work: the scene, its coefficients and the run directory are validated (refusals before any
+output), the linear RK4 bound is checked for the paper's method (refusal above it unless force), the
+initial field is written as the tau = 0 snapshot, then the run stops at every requested snapshot time and
+every multiple of check_every (in tau) up to tau_end, the cap. After the last requested snapshot it ends
+at the first stop where
 
-    steady when  max |dA/dtau| <= steady_tol * max |A|   (F evaluated by the kernel at the current tau),
-    or           max |A| <= zero_tol                      (decayed to the homogeneous state A = 0),
+    max |dA/dtau| <= steady_tol * max |A|   (status finished-steady), or
+    max |A| <= zero_tol                      (status decayed: the homogeneous state A = 0),
 
-tested every check_every (in tau). A blow-up stops the run with a one-line message naming the step
-and tau; the snapshots written until then stay, and summary.json says status = blown-up.
+else at tau_end (status tau-end). A blow-up ends it as blown-up, SIGINT / SIGTERM as interrupted (state
+saved, exit 130 / 143), a write error as failed. A checkpoint (solver/output.py) is written at the start,
+every checkpoint_every_s of wall time or checkpoint_every_tau, and at the end; `--resume DIR` continues
+from it to bit-identical fields.
 
 Model reduction (summary.json "model_reduction"): a 2D run switches, once and for good, to the 1D
-(zeta-only) kernel on the xi-mean of A when both hold, tested after every check_every:
+(zeta-only) equation on the xi-mean of A at the first stop where both hold:
 
-    (tau_end - tau) * sup_{[tau, tau_end]} (4 |D1| + |D2|) / h^2 <= switch_tol   (what D1, D2 can still do:
-        a bound on the change of any grid mode over the rest of the run, sampled as the stability bound is),
+    (tau_end - tau) * sup_{[tau, tau_end]} (4 |D1| + |D2|) / h^2 <= switch_tol   (what D1, D2 can still do),
     max_ij |A_ij - <A>_xi,j| <= switch_tol * max|A(0)|                           (xi-variation of A).
 
-Where the rest of the run contracts (sigma_c < 0, the paper scenes) the final profile then differs from
-the 2D run's by at most switch_tol * max|A(0)|. Snapshots after the switch hold the 1D row repeated
-along xi. switch_tol = None keeps the run 2D.
+Where the rest of the run contracts (sigma_c < 0) the final profile then differs from the 2D run's by at
+most switch_tol * max|A(0)|. Snapshots after the switch hold the 1D row repeated along xi.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import math
+import os
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -33,41 +39,72 @@ from pathlib import Path
 
 import numpy as np
 
+from shearband.rundir import interrupts, provenance
+from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
+from shearband.rundir.errors import BlowUp
+from shearband.rundir.progress import Progress
+
 from . import output
-from .coefficients import D12Provider
+from .closure import Closure
+from .coefficients import Resolution, resolve
 from .initial import draw_modes, initial_field
-from .scene import Coefficients, Scene, resolve_coefficients
-from .stepper import BlowUp, StabilityError, Stepper, stability
+from .methods import PaperMethod, SpectralMethod
+from .scene import Scene, SceneError
+from .stepper import RK4_REAL_LIMIT, StabilityReport, stability
 
 RUNS = Path("runs")
 SWITCH_TOL = 1e-6
+FINISHED = ("finished-steady", "decayed", "tau-end")
+FIGURE_LEVELS = (0.1, 0.5, 0.9)
+"""Growing runs also save the field where max|A| first reaches these fractions of the saturated amplitude."""
 
 
-class Progress:
-    """A one-line progress report on a terminal (stderr), silent otherwise or for short runs."""
-
-    def __init__(self, total_tau: float, enabled: bool | None = None, delay: float = 2.0):
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.total, self.t0, self.delay, self.last, self.shown = total_tau, time.perf_counter(), delay, -1.0, False
-
-    def update(self, tau: float, note: str = "") -> None:
-        if not self.enabled:
-            return
-        t = time.perf_counter() - self.t0
-        if t < self.delay or t - self.last < 0.5:
-            return
-        self.last, self.shown = t, True
-        frac = min(1.0, tau / self.total) if self.total > 0 else 1.0
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r[{bar:<30s}] tau {tau:9.4f} / {self.total:g}  {t:6.1f} s {note}\x1b[K")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled and self.shown:
-            sys.stderr.write("\n")
+class StabilityError(ValueError):
+    """dtau above the linear RK4 stability bound (pass force=True / --force to run anyway)."""
 
 
-def paper_notes(scene: Scene, c: Coefficients) -> list[str]:
+class ResumeError(ValueError):
+    """A run directory that cannot be resumed with the given scene; the message names the difference."""
+
+
+# --- before any output ------------------------------------------------------------------------------------
+def check_stability(scene: Scene, res: Resolution, force: bool) -> StabilityReport | None:
+    """The RK4 bound of the paper's method (None for the spectral method, whose linear part is exact)."""
+    if scene.method != "paper":
+        return None
+    stab = stability(scene.shape, scene.spacing, scene.dtau, scene.tau_end, res.coefficients)
+    if not stab.well_posed and not force:
+        raise StabilityError(
+            "the diffusion tensor [[D1, D2/2], [D2/2, D]] is not positive semi-definite at some tau of the run:"
+            " the equation is ill-posed (backward diffusion); use --force to run anyway"
+        )
+    if not stab.ok and not force:
+        raise StabilityError(
+            f"time.dtau = {scene.dtau:g} is above the RK4 stability bound {stab.dtau_max:.4g} (largest |lambda| ="
+            f" {abs(stab.lambda_min):.5g} at tau = {stab.tau_at:g}, |lambda| dtau ="
+            f" {abs(stab.lambda_min) * scene.dtau:.3f} > {abs(RK4_REAL_LIMIT):.4f}): use --set time.dtau=<smaller>,"
+            " --set time.method=spectral, or --force"
+        )
+    return stab
+
+
+def description(scene: Scene) -> dict:
+    """The resolved run description (run.json "scene"): every validated value, none of the file's text."""
+    d = dataclasses.asdict(scene)
+    d.pop("path")
+    d.pop("overrides")
+    return output.clean(d)
+
+
+def default_directory(scene: Scene) -> Path:
+    """runs/<scene>/<10 hex digits of the resolved description's sha256>: one folder per configuration."""
+    key = hashlib.sha256(json.dumps(description(scene), sort_keys=True).encode()).hexdigest()[:10]
+    return RUNS / scene.name / key
+
+
+def paper_notes(scene: Scene, res: Resolution) -> list[str]:
+    """Plain-language remarks: the derived coefficients against the paper's claims, overrides, forced runs."""
+    c = res.coefficients
     notes = []
     if c.sigma_c < 0:
         notes.append(
@@ -77,30 +114,300 @@ def paper_notes(scene: Scene, c: Coefficients) -> list[str]:
         )
     else:
         notes.append(f"sigma_c = {c.sigma_c:.6g} > 0: the homogeneous state is linearly unstable (bands can grow).")
-    derived_beta = c.sources.get("beta_bar", "").startswith("generated/")
-    if derived_beta and scene.nu0 < 0.245 and c.beta_bar > 0:
+    derived = c.sources.get("beta_bar", "").startswith("generated/")
+    if derived and scene.nu0 < 0.245 and c.beta_bar > 0:
         notes.append(
             f"derived beta_bar = {c.beta_bar:.6g} > 0 at nu0 = {scene.nu0:g}; the paper states beta_bar < 0"
             " (supercritical) for nu0 < 0.245."
         )
-    g = c.gamma_bar
-    if (
-        c.sources.get("gamma_bar", "").startswith("generated/")
-        and 0.245 < scene.nu0 < 0.275
-        and g is not None
-        and g > 0
-    ):
+    if c.sources.get("gamma_bar", "").startswith("generated/") and 0.245 < scene.nu0 < 0.275 and c.gamma_bar > 0:
         notes.append(
-            f"derived gamma_bar = {g:.6g} > 0 at nu0 = {scene.nu0:g}; the paper states beta_bar > 0 and gamma_bar < 0"
-            " (subcritical, Eq. (17) converges) for 0.245 < nu0 < 0.275."
+            f"derived gamma_bar = {c.gamma_bar:.6g} > 0 at nu0 = {scene.nu0:g}; the paper states beta_bar > 0 and"
+            " gamma_bar < 0 (subcritical, Eq. (17) converges) for 0.245 < nu0 < 0.275."
         )
-    if c.convergence:
-        notes.append(c.convergence)
-    for f in c.forced:
-        notes.append(f"run with --force past: {f}")
-    if any(k == "override" for k in c.sources.values()):
+    if res.convergence:
+        notes.append(res.convergence)
+    notes += [f"run with --force past: {f}" for f in res.forced]
+    if any(v == "override" or v.startswith("override") for v in c.sources.values()):
         notes.append("coefficients overridden (see overrides): this run explores, it is not the derived model.")
     return notes
+
+
+def _scene_record(scene: Scene) -> dict:
+    rec = {
+        "name": scene.name,
+        "path": scene.path,
+        "title": scene.title,
+        "model": scene.model,
+        "equation": "(16)" if scene.model == "cubic" else "(17)",
+        "dim": scene.dim,
+        "nu0": scene.nu0,
+        "theta0": scene.theta0,
+        "eps": scene.eps,
+        "L": scene.box_height,
+        "grid": {"n": scene.n, "shape": list(scene.shape), "spacing": scene.spacing, "extent": scene.extent},
+        "time": {k: getattr(scene, k) for k in ("method", "dtau", "tolerance", "tau_end", "snapshots", "steady_tol",
+                                                "zero_tol", "check_every", "runaway", "checkpoint_every_s",
+                                                "checkpoint_every_tau")},  # fmt: skip
+        "initial": dataclasses.asdict(scene.initial),
+        "figure_times": list(scene.figure_times),
+    }
+    if scene.initial.kind == "random-sines":
+        rec["initial"]["drawn"] = [list(m) for m in draw_modes(scene.initial, scene.dim)]
+    return rec
+
+
+def _stops(scene: Scene, position: Callable[[float], object]) -> tuple[list, dict]:
+    """Every stop of the run in order (positions of the method) and the requested tau of each target stop."""
+    end = position(scene.tau_end)
+    targets = {position(t): t for t in scene.snapshots if 0 < position(t) <= end}
+    ncheck = int(math.floor(scene.tau_end / scene.check_every + 1e-9))
+    checks = {position(k * scene.check_every) for k in range(1, ncheck + 1)}
+    stops = sorted({p for p in checks | set(targets) | {end} if p > position(0.0) and p <= end})
+    return stops, targets
+
+
+def _coupling_tail(closure: Closure, h: float, dtau: float, tau_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sample times and sup_{[tau_k, tau_end]} (4|D1| + |D2|) / h^2 at each (every stage time of the first
+    2000 steps and 2001 even samples, as the stability bound samples them)."""
+    dense = min(2000, max(1, int(math.ceil(tau_end / dtau))))
+    taus = np.unique(np.concatenate([np.arange(2 * dense + 1) * 0.5 * dtau, np.linspace(0.0, tau_end, 2001)]))
+    d1, d2 = closure.values(taus)
+    rate = (4 * np.abs(d1) + np.abs(d2)) / h**2
+    return taus, np.maximum.accumulate(rate[::-1])[::-1]
+
+
+# --- the run ----------------------------------------------------------------------------------------------
+class Run:
+    """One run in its locked directory: the loop over stops, snapshots, checkpoints, the final status."""
+
+    def __init__(self, scene: Scene, res: Resolution, directory: Path, stab: StabilityReport | None,
+                 switch_tol: float | None, which: str | None, progress: bool | None) -> None:  # fmt: skip
+        self.scene, self.res, self.dir, self.stab = scene, res, Path(directory), stab
+        c = res.coefficients
+        A0 = initial_field(scene.initial, scene.n, scene.dim, scene.extent)
+        if scene.method == "spectral":
+            self.method = SpectralMethod(A0, scene.dtau, c, scene.runaway, scene.extent)
+        else:
+            self.method = PaperMethod(A0, scene.dtau, scene.spacing, c, scene.runaway, which=which)
+        self.full_shape = A0.shape
+        self.stops, self.targets = _stops(scene, self.method.position)
+        self.switch_tol = switch_tol if scene.dim == 2 else None
+        self.a_scale = float(np.abs(A0).max()) or 1.0
+        if self.switch_tol is not None:
+            self.tail = _coupling_tail(c.closure, scene.spacing, scene.dtau, scene.tau_end)
+        self.progress = Progress(scene.tau_end, enabled=progress)
+        self.wall = 0.0
+        self.series: dict[str, list[float]] = {"tau": [], "max_abs": [], "mean_abs": []}
+        self.last_checkpoint_wall = 0.0
+        self.summary: dict = {}
+        sat = c.saturated_amplitude()
+        grows = c.sigma_c > 0 and sat is not None and self.a_scale < FIGURE_LEVELS[0] * sat
+        self.levels = [f * sat for f in FIGURE_LEVELS] if grows else []
+
+    # -- records ------------------------------------------------------------------------------------------
+    def new_summary(self, argv: list[str] | None) -> dict:
+        sc, res = self.scene, self.res
+        inputs = {"scene_file": Path(sc.path)} if sc.path and Path(sc.path).is_file() else {}
+        return {
+            "format": output.FORMAT,
+            "scene": _scene_record(sc),
+            "overrides": dict(sc.overrides),
+            "coefficients": res.coefficients.as_dict(),
+            "forced_past": list(res.forced),
+            "convergence": res.convergence,
+            "stability": self.stab.as_dict() if self.stab else {"method": sc.method, "note": "linear part exact"},
+            "method": {"name": self.method.name, "dtau": sc.dtau, **self.method.kernel},
+            "provenance": provenance.record(argv, inputs),
+            "status": "running",
+            "started": provenance.now(),
+            "steps": 0,
+            "tau_final": 0.0,
+            "wall_time_s": 0.0,
+            "snapshots": [],
+            "not_reached": [],
+            "steady": {
+                "criterion": "max|dA/dtau| <= steady_tol * max|A| (finished-steady), max|A| <= zero_tol (decayed)",
+                "reached": False,
+                "tau": None,
+                "ratio": None,
+            },
+            "model_reduction": {
+                "criterion": "(tau_end - tau) sup (4|D1| + |D2|)/h^2 <= switch_tol and max|A - <A>_xi| <="
+                " switch_tol max|A(0)|, tested at every stop",
+                "switch_tol": self.switch_tol,
+                "enabled": self.switch_tol is not None,
+                "switched": False,
+                "tau": None,
+            },
+            "checkpoints": {"every_s": sc.checkpoint_every_s, "every_tau": sc.checkpoint_every_tau, "last_tau": None},
+            "notes": paper_notes(sc, res),
+        }
+
+    def write_summary(self) -> None:
+        s = self.summary
+        s["steps"], s["tau_final"], s["wall_time_s"] = self.method.steps, self.method.tau, self.wall
+        output.write_json(self.dir / "summary.json", s)
+
+    def snapshot(self, kind: str, requested: float | None = None) -> None:
+        A = self.method.field()
+        if A.shape != self.full_shape:
+            A = np.broadcast_to(A, self.full_shape)
+        k = len(self.summary["snapshots"])
+        name = f"fields/snap_{k:02d}.h5"
+        sc, c = self.scene, self.res.coefficients
+        z = -0.5 * sc.extent + sc.extent * np.arange(self.full_shape[1]) / self.full_shape[1]
+        xi = z[: self.full_shape[0]] if self.full_shape[0] > 1 else np.zeros(1)
+        (self.dir / "fields").mkdir(exist_ok=True)
+        attrs = {
+            "tau": self.method.tau, "step": self.method.steps, "kind": kind, "requested_tau": requested,
+            "scene": sc.name, "model": sc.model, "equation": c.equation, "dim": sc.dim, "nu0": sc.nu0,
+            "theta0": sc.theta0, "eps": sc.eps, "L": sc.box_height, "n": sc.n, "spacing": sc.spacing,
+            "method": self.method.name, "coefficients": c.as_dict(), "shearband": provenance.package_version(),
+            "git_commit": self.summary["provenance"]["git_commit"],
+        }  # fmt: skip
+        output.write_field(self.dir / name, A, xi, z, attrs)
+        absA = np.abs(A)
+        entry = {"tau": self.method.tau, "mean_abs": float(absA.mean()), "max_abs": float(absA.max()),
+                 "step": self.method.steps, "kind": kind, "file": name}  # fmt: skip
+        if requested is not None:
+            entry["requested_tau"] = requested
+        self.summary["snapshots"].append(entry)
+        self.write_summary()
+
+    def record_series(self) -> None:
+        absA = np.abs(self.method.field())
+        self.series["tau"].append(self.method.tau)
+        self.series["max_abs"].append(float(absA.max()))
+        self.series["mean_abs"].append(float(absA.mean()))
+
+    def checkpoint(self) -> None:
+        arrays, mstate = self.method.state()
+        arrays = {**arrays, **{f"series_{k}": np.asarray(v) for k, v in self.series.items()}}
+        s = self.summary
+        state = {"method": mstate, "wall": self.wall, "snapshots": s["snapshots"], "steady": s["steady"],
+                 "model_reduction": s["model_reduction"]}  # fmt: skip
+        output.write_checkpoint(self.dir / output.CHECKPOINT, arrays, state)
+        output.write_series(self.dir / output.SERIES, self.series)
+        s["checkpoints"]["last_tau"] = self.method.tau
+        self.last_checkpoint_wall = self.wall
+
+    def restore(self) -> None:
+        """Continue from the directory's checkpoint (the summary and series as they were then)."""
+        arrays, state = output.read_checkpoint(self.dir / output.CHECKPOINT)
+        self.method.restore(arrays, state["method"])
+        self.wall = self.last_checkpoint_wall = float(state["wall"])
+        self.series = {k: list(arrays[f"series_{k}"]) for k in self.series}
+        for key in ("steady", "model_reduction"):
+            self.summary[key] = state[key]
+        self.summary["snapshots"] = [e for e in state["snapshots"] if e["kind"] != "interrupted"]
+        for stale in (self.dir / "fields").glob("*"):
+            if stale.name not in {Path(e["file"]).name for e in self.summary["snapshots"]}:
+                stale.unlink()
+        for tmp in self.dir.glob(".*.tmp"):
+            tmp.unlink()
+
+    # -- the loop -----------------------------------------------------------------------------------------
+    def maybe_reduce(self) -> None:
+        red = self.summary["model_reduction"]
+        if self.switch_tol is None or self.method.dim == 1:
+            return
+        tail_tau, tail = self.tail
+        k = max(0, int(np.searchsorted(tail_tau, self.method.tau, side="right")) - 1)
+        coupling = float(tail[k]) * max(0.0, self.scene.tau_end - self.method.tau)
+        if coupling > self.switch_tol:
+            return
+        A = self.method.field()
+        xi_var = float(np.abs(A - A.mean(axis=0, keepdims=True)).max())
+        if xi_var > self.switch_tol * self.a_scale:
+            return
+        self.method.reduce_to_1d()
+        red.update({"switched": True, "tau": self.method.tau, "step": self.method.steps, "xi_variation": xi_var,
+                    "xi_coupling_bound": coupling, "a_scale": self.a_scale, "wall_time_s_at_switch": self.wall,
+                    "variant_after": self.method.kernel["variant"]})  # fmt: skip
+
+    def steady(self) -> str | None:
+        """finished-steady or decayed if the steady test passes at this stop, else None."""
+        A = self.method.field()
+        amax = float(np.abs(A).max())
+        ratio = 0.0 if amax == 0.0 else float(np.abs(self.method.rhs()).max()) / amax
+        st = self.summary["steady"]
+        st["ratio"] = ratio
+        if amax <= self.scene.zero_tol:
+            st.update({"reached": True, "tau": self.method.tau, "max_abs": amax, "why": "max|A| <= zero_tol"})
+            return "decayed"
+        if ratio <= self.scene.steady_tol:
+            st.update({"reached": True, "tau": self.method.tau, "max_abs": amax,
+                       "why": "max|dA/dtau| <= steady_tol max|A|"})  # fmt: skip
+            return "finished-steady"
+        return None
+
+    def loop(self, stop: interrupts.StopRequest) -> str:
+        sc = self.scene
+        last_target = max(self.targets) if self.targets else None
+        every_tau = sc.checkpoint_every_tau
+        for position in self.stops:
+            if position <= self.method.position(self.method.tau):
+                continue
+            t0 = time.perf_counter()
+            try:
+                self.method.advance_to(position)
+            finally:
+                self.wall += time.perf_counter() - t0
+            self.record_series()
+            self.progress.update(self.method.tau)
+            done = sum(e["kind"] == "figure" for e in self.summary["snapshots"])
+            if done < len(self.levels) and self.series["max_abs"][-1] >= self.levels[done]:
+                self.snapshot("figure")
+            if position in self.targets:
+                self.snapshot("requested", self.targets[position])
+            self.maybe_reduce()
+            if last_target is None or position > last_target:
+                status = self.steady()
+                if status:
+                    return status
+            due = self.wall - self.last_checkpoint_wall >= sc.checkpoint_every_s
+            if every_tau is not None:
+                due |= math.floor(self.method.tau / every_tau + 1e-9) > math.floor(
+                    (self.summary["checkpoints"]["last_tau"] or 0.0) / every_tau + 1e-9)
+            if stop.requested:
+                return "interrupted"
+            if due:
+                self.checkpoint()
+                self.write_summary()
+        return "tau-end"
+
+    def finish(self, status: str, figures: bool, extra: dict | None = None) -> dict:
+        s = self.summary
+        s["not_reached"] = [t for t in self.scene.snapshots
+                            if t not in [e.get("requested_tau") for e in s["snapshots"]]]  # fmt: skip
+        s.update({"status": status, "finished": provenance.now(), **(extra or {})})
+        steps = self.method.steps
+        s["us_per_step"] = 1e6 * self.wall / steps if steps else None
+        if status in FINISHED or status == "interrupted":
+            self.snapshot("final" if status != "interrupted" else "interrupted")
+            self.checkpoint()
+        self.write_summary()
+        if figures and status != "blown-up":
+            from . import figures as fig
+
+            s["figures"] = [str(p.relative_to(self.dir)) for p in fig.make_all(self.dir)]
+            self.write_summary()
+        return s
+
+
+def _resume_check(directory: Path, scene: Scene) -> None:
+    recorded = output.read_run(directory)
+    now = description(scene)
+    diff = sorted(k for k in set(now) | set(recorded["scene"]) if now.get(k) != recorded["scene"].get(k))
+    if diff:
+        shown = ", ".join(f"{k}: {recorded['scene'].get(k)!r} recorded, {now.get(k)!r} given" for k in diff[:3])
+        raise ResumeError(f"--resume {str(directory)!r}: the scene differs from the recorded run ({shown})")
+    status = output.read_summary(directory).get("status")
+    if status in FINISHED:
+        raise ResumeError(f"--resume {str(directory)!r}: the run has already ended ({status}); nothing to resume")
+    if not (directory / output.CHECKPOINT).is_file():
+        raise ResumeError(f"--resume {str(directory)!r}: no checkpoint to resume from")
 
 
 def run_scene(
@@ -108,239 +415,114 @@ def run_scene(
     out: Path | None = None,
     force: bool = False,
     progress: bool | None = None,
-    d12: D12Provider | None = None,
+    closure: Closure | None = None,
     figures: bool = True,
     which: str | None = None,
     log: Callable[[str], None] | None = None,
     switch_tol: float | None = SWITCH_TOL,
+    mode: str = "new",
+    argv: list[str] | None = None,
 ) -> dict:
-    """Run a validated scene; returns the summary (also in out/summary.json).
+    """Run a validated scene in its run directory; returns the summary (also in DIR/summary.json).
 
-    Raises SceneError (bad scene/coefficients), StabilityError (dtau above the bound, not forced) before
-    any file is written, and BlowUp after writing what was reached.
+    mode "new" (the directory must be missing or empty), "overwrite" or "resume". Raises SceneError,
+    StabilityError, RunDirectoryError, ResumeError before any file is written; BlowUp after writing what
+    was reached. An interrupt (SIGINT, SIGTERM) ends the run with status interrupted (summary["exit_status"]).
     """
-    c = resolve_coefficients(scene, d12, force=force)
-    stab = stability(
-        scene.shape, scene.h, scene.dtau, scene.tau_end, scene.model, scene.dim, c.sigma_c, c.D, c.beta_bar,
-        c.gamma_bar, c.eps, c.d12,
-    )  # fmt: skip
-    if not stab.well_posed and not force:
-        raise StabilityError(
-            "the diffusion tensor [[D1, D2/2], [D2/2, D]] is not positive semi-definite at some tau of the run:"
-            " the equation is ill-posed (backward diffusion); use --force to run anyway"
-        )
-    if not stab.ok and not force:
-        raise StabilityError(
-            f"time.dtau = {scene.dtau:g} is above the RK4 stability bound {stab.dtau_max:.4g} (largest |lambda| ="
-            f" {abs(stab.lambda_min):.5g} at tau = {stab.tau_at:g},"
-            f" |lambda| dtau = {abs(stab.lambda_min) * scene.dtau:.3f}"
-            f" > 2.785): use --set time.dtau=<smaller> or --force"
-        )
-    out = Path(out) if out is not None else RUNS / scene.name
-    A0 = initial_field(scene.initial, scene.n, scene.dim)
-    st = Stepper(
-        A0, scene.dtau, scene.h, scene.model, scene.dim, c.sigma_c, c.D, c.beta_bar, c.gamma_bar, c.eps, c.d12,
-        runaway=scene.runaway, which=which,
-    )  # fmt: skip
-    meta = {
-        "scene": scene.name,
-        "model": scene.model,
-        "dim": scene.dim,
-        "h": scene.h,
-        "coefficients": c.as_dict(),
-        "overrides": dict(scene.overrides),
-    }
-    summary = {
-        "scene": {
-            "name": scene.name,
-            "path": scene.path,
-            "title": scene.title,
-            "model": scene.model,
-            "equation": "(16)" if scene.model == "cubic" else "(17)",
-            "dim": scene.dim,
-            "nu0": scene.nu0,
-            "theta0": scene.theta0,
-            "eps": scene.eps,
-            "grid": {"n": scene.n, "shape": list(scene.shape), "h": scene.h, "box": [-1.0, 1.0]},
-            "time": {
-                "dtau": scene.dtau,
-                "tau_end": scene.tau_end,
-                "snapshots": list(scene.snapshots),
-                "steady_tol": scene.steady_tol,
-                "zero_tol": scene.zero_tol,
-                "check_every": scene.check_every,
-                "runaway": scene.runaway,
-            },
-            "initial": {
-                "kind": scene.initial.kind,
-                "amplitude": scene.initial.amplitude,
-                "seed": scene.initial.seed,
-                "modes": scene.initial.modes,
-                "max_wavenumber": scene.initial.max_wavenumber,
-                "drawn": [list(m) for m in draw_modes(scene.initial, scene.dim)]
-                if scene.initial.kind == "random-sines"
-                else None,
-            },
-        },
-        "overrides": dict(scene.overrides),
-        "coefficients": c.as_dict(),
-        "stability": {**stab.as_dict(), "forced": bool(force and not stab.ok)},
-        "kernel": {"module": st.module.__name__, "variant": st.variant},
-        "git_commit": output.git_commit(),
-        "status": "running",
-        "started": output.now(),
-        "steps": 0,
-        "tau_final": 0.0,
-        "wall_time_s": 0.0,
-        "steady": {
-            "criterion": "max|dA/dtau| <= steady_tol * max|A|, or max|A| <= zero_tol",
-            "steady_tol": scene.steady_tol,
-            "zero_tol": scene.zero_tol,
-            "checked_every_tau": scene.check_every,
-            "reached": False,
-            "tau": None,
-            "ratio": None,
-        },
-        "notes": paper_notes(scene, c),
-        "model_reduction": {
-            "criterion": "(tau_end - tau) sup (4|D1| + |D2|)/h^2 <= switch_tol and max|A - <A>_xi| <= switch_tol"
-            " max|A(0)|, tested every check_every",
-            "switch_tol": switch_tol,
-            "enabled": switch_tol is not None and scene.dim == 2,
-            "switched": False,
-            "tau": None,
-            "step": None,
-        },
-    }
-    w = output.RunWriter(out, summary)
-    w.snapshot(st.A, 0.0, 0, "initial", meta)
-    dt = scene.dtau
-    end_step = max(1, int(round(scene.tau_end / dt)))
-    targets = []  # (step, requested tau)
-    for t in scene.snapshots:
-        k = int(round(t / dt))
-        if 0 < k <= end_step:
-            targets.append((k, t))
-    summary["not_reached"] = [t for t in scene.snapshots if int(round(t / dt)) > end_step]
-    check = max(1, int(round(scene.check_every / dt)))
-    chunk = 2000
-    full_shape = st.A.shape
-    reduce = summary["model_reduction"]
-    if reduce["enabled"]:
-        chunk = check
-        a_scale = float(np.abs(st.A).max()) or 1.0
-        tail_tau, tail = _coupling_tail(c.d12, scene.h, scene.dtau, scene.tau_end)
-
-    def full(A: np.ndarray) -> np.ndarray:
-        return A if A.shape == full_shape else np.broadcast_to(A, full_shape)
-
-    def maybe_reduce() -> None:
-        if not reduce["enabled"] or st.dim == 1:
-            return
-        k = max(0, int(np.searchsorted(tail_tau, st.tau, side="right")) - 1)
-        coupling = float(tail[k]) * max(0.0, scene.tau_end - st.tau)
-        if coupling > switch_tol:
-            return
-        xi_var = float(np.abs(st.A - st.A.mean(axis=0, keepdims=True)).max())
-        if xi_var > switch_tol * a_scale:
-            return
-        st.reduce_to_1d()
-        reduce.update(
-            {
-                "switched": True,
-                "tau": st.tau,
-                "step": st.step,
-                "xi_variation": xi_var,
-                "xi_coupling_bound": coupling,
-                "a_scale": a_scale,
-                "variant_after": st.variant,
-                "wall_time_s_at_switch": wall,
-            }
-        )
-
-    prog = Progress(scene.tau_end, progress)
-    wall = 0.0
-    status = "tau_end"
-
-    def step_to(k_target: int) -> None:
-        nonlocal wall
-        while st.step < k_target:
-            n = min(chunk, k_target - st.step)
-            t0 = time.perf_counter()
-            try:
-                st.advance(n)
-            finally:
-                wall += time.perf_counter() - t0
-                summary["steps"], summary["tau_final"], summary["wall_time_s"] = st.step, st.tau, wall
-            prog.update(st.tau)
-            maybe_reduce()
-
-    try:
-        for k, t in targets:
-            step_to(k)
-            w.snapshot(full(st.A), st.tau, st.step, "requested", meta, requested=t)
-        # on to the steady state
-        while st.step < end_step:
-            step_to(min(end_step, (st.step // check + 1) * check))
-            ratio = st.steady_ratio()
-            amax = float(np.abs(st.A).max())
-            summary["steady"]["ratio"] = ratio
-            if ratio <= scene.steady_tol or amax <= scene.zero_tol:
-                summary["steady"].update({"reached": True, "tau": st.tau, "max_abs": amax})
-                status = "steady"
-                break
-    except BlowUp as exc:
-        prog.close()
-        summary.update({"status": "blown-up", "finished": output.now(), "blow_up": {"step": exc.step, "tau": exc.tau}})
-        summary["notes"].append(str(exc))
-        w.write_summary()
-        raise
-    prog.close()
-    w.snapshot(full(st.A), st.tau, st.step, "final", meta)
-    summary.update({"status": status, "finished": output.now()})
-    summary["steps_per_second"] = st.step / wall if wall > 0 else math.inf
-    summary["us_per_step"] = 1e6 * wall / st.step if st.step else None
-    w.write_summary()
-    if figures:
-        from . import figures as fig
-
-        summary["figures"] = [str(p.relative_to(out)) for p in fig.make_all(out)]
-        w.write_summary()
+    if scene.method == "auto":
+        raise SceneError("time.method = 'auto' needs the work-precision model, which is not available")
+    res = resolve(scene, closure, force=force)
+    stab = check_stability(scene, res, force)
+    directory = Path(out) if out is not None else default_directory(scene)
+    with RunDirectory(directory, mode) as rd, interrupts.catching() as stop:
+        if mode == "resume":
+            _resume_check(rd.path, scene)
+        run = Run(scene, res, rd.path, stab, switch_tol, which, progress)
+        if mode == "resume":
+            run.summary = output.read_summary(rd.path)
+            run.restore()
+            run.summary["status"] = "running"
+            run.summary.setdefault("resumed", []).append(provenance.now())
+        else:
+            output.write_json(rd.path / MARKER, {"format": "shearband-run-description/1", "scene": description(scene),
+                                                 "overrides": dict(scene.overrides), "force": force})  # fmt: skip
+            run.summary = run.new_summary(argv)
+            run.snapshot("initial")
+            run.record_series()
+            run.checkpoint()
+            run.write_summary()
+        if out is None:
+            _point_latest(rd.path)
+        try:
+            status = run.loop(stop)
+        except BlowUp as exc:
+            run.progress.close()
+            run.finish("blown-up", figures, {"blow_up": {"step": exc.step, "tau": exc.time, "message": str(exc)}})
+            raise
+        except OSError as exc:
+            run.progress.close()
+            _fail(run, exc)
+            raise
+        run.progress.close()
+        extra = {"exit_status": stop.exit_status, "signal": stop.name} if status == "interrupted" else None
+        summary = run.finish(status, figures, extra)
     if log:
-        log(f"{scene.name}: {status} at tau = {st.tau:.6g} after {st.step} steps ({wall:.2f} s); outputs in {out}")
+        log(f"{scene.name}: {status} at tau = {run.method.tau:.6g} after {run.method.steps} steps"
+            f" ({run.wall:.2f} s of stepping); outputs in {rd.path}")  # fmt: skip
     return summary
 
 
-def _coupling_tail(d12: D12Provider, h: float, dtau: float, tau_end: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sample times and sup_{[tau_k, tau_end]} (4|D1| + |D2|) / h^2 at each (every stage time of the first
-    2000 steps and 2001 even samples, as the stability bound samples them)."""
-    dense = min(2000, max(1, int(math.ceil(tau_end / dtau))))
-    taus = np.unique(np.concatenate([np.arange(2 * dense + 1) * 0.5 * dtau, np.linspace(0.0, tau_end, 2001)]))
-    d1, d2 = d12.values(taus)
-    rate = (4 * np.abs(d1) + np.abs(d2)) / h**2
-    return taus, np.maximum.accumulate(rate[::-1])[::-1]
+def _fail(run: Run, exc: OSError) -> None:
+    """Status failed with the one-line reason, if the summary can still be written."""
+    run.summary.update({"status": "failed", "failure": f"{exc.strerror or exc} ({exc.filename or 'a run file'})",
+                        "finished": provenance.now()})  # fmt: skip
+    try:
+        run.write_summary()
+    except OSError:
+        pass
 
 
-__all__ = ["run_scene", "Progress", "StabilityError", "BlowUp"]
+def _point_latest(path: Path) -> None:
+    """runs/<scene>/latest -> the newest run directory of that scene."""
+    link = path.parent / "latest"
+    tmp = path.parent / f".latest.{os.getpid()}"
+    try:
+        if tmp.is_symlink():
+            tmp.unlink()
+        tmp.symlink_to(path.name)
+        os.replace(tmp, link)
+    except OSError:
+        pass
 
 
-def cli(args) -> None:
-    """`shearband run`: one-line errors on stderr, exit 2 for bad input, 1 for a blow-up; no traceback."""
+def cli(args) -> int:
+    """`shearband run`: one-line errors on stderr; exit 0, 1 (blow-up, write failure), 2 (bad input), 130/143."""
     from .kernels import KernelError
-    from .scene import SceneError, load
+    from .scene import load
 
-    def fail(code: int, msg: str) -> None:
+    def fail(code: int, msg: str) -> int:
         print(f"shearband run: error: {msg}", file=sys.stderr)
-        raise SystemExit(code)
+        return code
 
+    if hasattr(signal, "SIGXFSZ"):  # a file-size limit becomes a write error (EFBIG), not a silent kill
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    modes = [m for m in ("overwrite", "resume") if getattr(args, m, None)]
+    if len(modes) > 1:
+        return fail(2, "give at most one of --overwrite and --resume")
+    mode = modes[0] if modes else "new"
+    out = args.resume if mode == "resume" else args.out
     try:
         scene = load(args.scene, args.set or [])
-        s = run_scene(scene, out=args.out, force=args.force, log=lambda m: print(m))
-    except (SceneError, StabilityError, KernelError) as exc:
-        fail(2, str(exc))
+        s = run_scene(scene, out=out, force=args.force, mode=mode, log=print, argv=sys.argv)
+    except (SceneError, StabilityError, KernelError, RunDirectoryError, ResumeError) as exc:
+        return fail(2, str(exc))
     except BlowUp as exc:
-        fail(1, str(exc))
-    for f in s.get("figures", []):
-        print(f"  {Path(args.out or RUNS / scene.name) / f}")
+        return fail(1, str(exc))
+    except OSError as exc:
+        return fail(1, f"write failed: {exc.strerror or exc} ({exc.filename or 'a run file'})")
     for note in s.get("notes", []):
         print(f"  note: {note}")
+    if s["status"] == "interrupted":
+        print(f"shearband run: interrupted by {s['signal']}: state saved; continue with --resume", file=sys.stderr)
+        return int(s["exit_status"])
+    return 0

@@ -1,16 +1,22 @@
-"""Scene files (TOML, in scenes/): a validated description of one TDGL run.
+"""Scene files (TOML, in scenes/): a complete, validated description of one TDGL run.
 
-    [scene]        name, title, description, model = "cubic" (Eq. 16) | "quintic" (Eq. 17), dim = 2 | 1
-    [physics]      nu0, theta0 (= 1), eps
-    [grid]         n                       (n x n points on the box [-1, 1)^2, h = 2/n; 1 x n if dim = 1)
-    [time]         dtau, tau_end (the cap), snapshots = [...], steady_tol, zero_tol, check_every, runaway
-    [initial]      kind = "random-sines" | "uniform", amplitude, seed, modes, max_wavenumber
-    [coefficients] source = "derived" | "explicit"; sigma_c, D, beta_bar, gamma_bar (numbers override the
-                   derived table), D1, D2 (numbers, or "derived")
+    [scene]        name (a plain file name), title, description, model = "cubic" (Eq. 16) | "quintic" (Eq. 17),
+                   dim = 2 | 1
+    [physics]      nu0, theta0 (= 1), eps, L (box height in particle diameters; default 2/eps, the paper's box:
+                   the scaled box is the square of side eps L, zeta in [-eps L/2, eps L/2))
+    [grid]         n                       (n x n points, h = eps L / n; 1 x n if dim = 1)
+    [time]         method = "paper" (RK4 + Eqs. (18)-(20)) | "spectral" (integrating-factor RK4, graded steps)
+                   | "auto" (the cheaper of the two for `tolerance`), dtau (the step; spectral: the largest step),
+                   tolerance, tau_end (the cap), snapshots = [...], steady_tol, zero_tol, check_every (tau),
+                   runaway, checkpoint_every_s (wall seconds), checkpoint_every_tau
+    [initial]      kind = "random-sines" | "uniform" | "file", amplitude, seed, modes, max_wavenumber, path
+    [coefficients] source = "derived" | "explicit"; sigma_c, D, beta_bar, gamma_bar (or c3, c5: beta_bar = eps c3,
+                   gamma_bar = eps c5); D1, D2 (numbers, or "derived")
+    [figures]      times = [...] (the snapshot times the maps show; default: chosen from the run)
 
-Everything is checked before any work: an unknown table or key, a value of the wrong type or out of
-range, the cubic equation where beta_bar > 0, a density where neither equation converges, a missing
-or not-yet-derived coefficient. Each refusal is a :class:`SceneError` whose message says why.
+Everything is checked before any work: an unknown table or key, a value of the wrong type or out of range,
+snapshots past tau_end, a missing or not-yet-derived coefficient. Each refusal is a :class:`SceneError`
+whose message says why.
 """
 
 from __future__ import annotations
@@ -21,57 +27,78 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from . import coefficients as coef
+from shearband.rundir.directory import RunDirectoryError, check_name
 
+MODELS = ("cubic", "quintic")
 SETTABLE = (
     "grid.n",
+    "time.method",
+    "time.tolerance",
     "time.tau_end",
     "time.dtau",
+    "time.checkpoint_every_s",
+    "time.checkpoint_every_tau",
     "initial.kind",
     "initial.amplitude",
     "initial.seed",
+    "initial.path",
     "coefficients.sigma_c",
     "coefficients.D",
     "coefficients.D1",
     "coefficients.D2",
     "coefficients.beta_bar",
     "coefficients.gamma_bar",
+    "coefficients.c3",
+    "coefficients.c5",
 )
-MODELS = ("cubic", "quintic")
-INITIAL_KINDS = ("random-sines", "uniform")
+METHODS = ("paper", "spectral", "auto")
+INITIAL_KINDS = ("random-sines", "uniform", "file")
 COEFF_SOURCES = ("derived", "explicit")
+MAX_SNAPSHOTS = 200
+"""More requested snapshots than this are refused (each is a field file; the figures show a few)."""
 
+_NUM = (float, int)
 _KEYS: dict[str, dict[str, tuple[type, ...]]] = {
     "scene": {"name": (str,), "title": (str,), "description": (str,), "model": (str,), "dim": (int,)},
-    "physics": {"nu0": (float, int), "theta0": (float, int), "eps": (float, int)},
+    "physics": {"nu0": _NUM, "theta0": _NUM, "eps": _NUM, "L": _NUM},
     "grid": {"n": (int,)},
     "time": {
-        "dtau": (float, int),
-        "tau_end": (float, int),
+        "method": (str,),
+        "dtau": _NUM,
+        "tolerance": _NUM,
+        "tau_end": _NUM,
         "snapshots": (list,),
-        "steady_tol": (float, int),
-        "zero_tol": (float, int),
-        "check_every": (float, int),
-        "runaway": (float, int),
+        "steady_tol": _NUM,
+        "zero_tol": _NUM,
+        "check_every": _NUM,
+        "runaway": _NUM,
+        "checkpoint_every_s": _NUM,
+        "checkpoint_every_tau": _NUM,
     },
     "initial": {
         "kind": (str,),
-        "amplitude": (float, int),
+        "amplitude": _NUM,
         "seed": (int,),
         "modes": (int,),
         "max_wavenumber": (int,),
+        "path": (str,),
     },
     "coefficients": {
         "source": (str,),
-        "sigma_c": (float, int),
-        "D": (float, int),
-        "beta_bar": (float, int),
-        "gamma_bar": (float, int),
-        "D1": (float, int, str),
-        "D2": (float, int, str),
+        "sigma_c": _NUM,
+        "D": _NUM,
+        "beta_bar": _NUM,
+        "gamma_bar": _NUM,
+        "c3": _NUM,
+        "c5": _NUM,
+        "D1": (*_NUM, str),
+        "D2": (*_NUM, str),
     },
+    "figures": {"times": (list,)},
 }
 _REQUIRED = {"scene": ("name", "model"), "physics": ("nu0", "eps"), "grid": ("n",), "time": ("dtau", "tau_end")}
+_INTEGER_KEYS = ("grid.n", "initial.seed")
+_TEXT_KEYS = ("time.method", "initial.kind", "initial.path")
 
 
 class SceneError(ValueError):
@@ -85,6 +112,7 @@ class InitialSpec:
     seed: int = 1
     modes: int = 16
     max_wavenumber: int = 10
+    path: str = ""
 
 
 @dataclass(frozen=True)
@@ -102,20 +130,37 @@ class Scene:
     description: str = ""
     dim: int = 2
     theta0: float = 1.0
+    L: float | None = None
+    method: str = "paper"
+    tolerance: float | None = None
     snapshots: tuple[float, ...] = ()
     steady_tol: float = 1e-6
     zero_tol: float = 1e-12
     check_every: float = 0.01
     runaway: float = 1e6
+    checkpoint_every_s: float = 60.0
+    checkpoint_every_tau: float | None = None
     initial: InitialSpec = field(default_factory=InitialSpec)
     coeff_source: str = "derived"
     coeff_values: Mapping[str, float | str] = field(default_factory=dict)
+    figure_times: tuple[float, ...] = ()
     overrides: Mapping[str, str] = field(default_factory=dict)
     path: str = ""
 
     @property
-    def h(self) -> float:
-        return 2.0 / self.n
+    def box_height(self) -> float:
+        """L in particle diameters (the paper's box: 2 / eps)."""
+        return 2.0 / self.eps if self.L is None else self.L
+
+    @property
+    def extent(self) -> float:
+        """Side of the scaled box, eps L (2 for the paper's box [-1, 1)^2)."""
+        return self.eps * self.L if self.L is not None else 2.0
+
+    @property
+    def spacing(self) -> float:
+        """Grid spacing of the scaled box, eps L / n."""
+        return self.extent / self.n
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -123,55 +168,88 @@ class Scene:
 
     def validate(self) -> Scene:
         """Range checks of everything that needs no coefficient table; returns self."""
+        try:
+            check_name(self.name)
+        except RunDirectoryError as exc:
+            raise SceneError(str(exc)) from None
         _check(self.model in MODELS, "scene.model", self.model, f"one of {', '.join(MODELS)}")
         _check(self.dim in (1, 2), "scene.dim", self.dim, "1 or 2")
         _check(0 < self.nu0 < 0.7, "physics.nu0", self.nu0, "0 < nu0 < 0.7 (g(nu) of Eq. (7) holds below 0.7)")
-        _check(self.theta0 > 0, "physics.theta0", self.theta0, "> 0")
+        _check(_finite(self.theta0) and self.theta0 > 0, "physics.theta0", self.theta0, "> 0")
         _check(0 < self.eps < 1, "physics.eps", self.eps, "0 < eps < 1 (the small parameter 2d/L)")
+        if self.L is not None:
+            _check(_finite(self.L) and 0 < self.L <= 1e9, "physics.L", self.L, "0 < L <= 1e9 particle diameters")
         _check(4 <= self.n <= 4096, "grid.n", self.n, "an integer 4 ... 4096")
+        _check(self.method in METHODS, "time.method", self.method, f"one of {', '.join(METHODS)}")
         _check(_finite(self.dtau) and self.dtau > 0, "time.dtau", self.dtau, "> 0")
+        if self.tolerance is not None:
+            _check(_finite(self.tolerance) and 0 < self.tolerance < 1, "time.tolerance", self.tolerance, "0 < tol < 1")
+        _check(self.method != "auto" or self.tolerance is not None, "time.tolerance", None, "a number for method auto")
         _check(_finite(self.tau_end) and self.tau_end > 0, "time.tau_end", self.tau_end, "> 0")
         _check(self.tau_end / self.dtau <= 1e9, "time.tau_end", self.tau_end, "at most 1e9 steps of dtau")
         for t in self.snapshots:
             _check(_finite(t) and t > 0, "time.snapshots", t, "times > 0")
+            _check(t <= self.tau_end, "time.snapshots", t, f"times <= tau_end = {self.tau_end:g}")
         snaps = list(self.snapshots)
         _check(snaps == sorted(set(snaps)), "time.snapshots", snaps, "increasing")
+        _check(len(snaps) <= MAX_SNAPSHOTS, "time.snapshots", f"{len(snaps)} times", f"at most {MAX_SNAPSHOTS}")
+        for t in self.figure_times:
+            _check(t in self.snapshots, "figures.times", t, "times among time.snapshots")
         _check(0 < self.steady_tol < 1, "time.steady_tol", self.steady_tol, "0 < tol < 1")
         _check(0 <= self.zero_tol < 1, "time.zero_tol", self.zero_tol, "0 <= tol < 1")
-        _check(self.check_every > 0, "time.check_every", self.check_every, "> 0")
+        _check(_finite(self.check_every) and self.check_every > 0, "time.check_every", self.check_every, "> 0")
         _check(_finite(self.runaway) and self.runaway > 0, "time.runaway", self.runaway, "a finite number > 0")
+        _check(_finite(self.checkpoint_every_s) and self.checkpoint_every_s > 0, "time.checkpoint_every_s",
+               self.checkpoint_every_s, "> 0 seconds")  # fmt: skip
+        if self.checkpoint_every_tau is not None:
+            _check(_finite(self.checkpoint_every_tau) and self.checkpoint_every_tau > 0, "time.checkpoint_every_tau",
+                   self.checkpoint_every_tau, "> 0")  # fmt: skip
+        self._validate_initial()
+        self._validate_coefficients()
+        return self
+
+    def _validate_initial(self) -> None:
         ini = self.initial
         _check(ini.kind in INITIAL_KINDS, "initial.kind", ini.kind, f"one of {', '.join(INITIAL_KINDS)}")
+        if ini.kind == "file":
+            _check(bool(ini.path), "initial.path", ini.path, "the path of a field file (.h5) for kind 'file'")
+            return
         _check(_finite(ini.amplitude) and ini.amplitude > 0, "initial.amplitude", ini.amplitude, "a number > 0")
         _check(ini.amplitude < self.runaway, "initial.amplitude", ini.amplitude, f"< time.runaway = {self.runaway:g}")
         _check(ini.seed >= 0, "initial.seed", ini.seed, "an integer >= 0")
-        _check(ini.modes >= 1, "initial.modes", ini.modes, "an integer >= 1")
+        _check(1 <= ini.modes <= 10_000, "initial.modes", ini.modes, "an integer 1 ... 10000")
         _check(
             1 <= ini.max_wavenumber < self.n / 2,
             "initial.max_wavenumber",
             ini.max_wavenumber,
-            f"1 <= m < n/2 = {self.n / 2:g} (K = pi m must be resolved by the grid)",
+            f"1 <= m < n/2 = {self.n / 2:g} (K = 2 pi m / (eps L) must be resolved by the grid)",
         )
+
+    def _validate_coefficients(self) -> None:
         _check(self.coeff_source in COEFF_SOURCES, "coefficients.source", self.coeff_source, "derived or explicit")
-        for k, v in self.coeff_values.items():
+        vals = self.coeff_values
+        for k, v in vals.items():
             if isinstance(v, str):
                 _check(k in ("D1", "D2") and v == "derived", f"coefficients.{k}", v, "a number (D1, D2: or 'derived')")
             else:
                 _check(_finite(v), f"coefficients.{k}", v, "a finite number")
-        for k in ("D",):
-            if k in self.coeff_values and not isinstance(self.coeff_values[k], str):
-                _check(self.coeff_values[k] >= 0, f"coefficients.{k}", self.coeff_values[k], ">= 0 (diffusion)")
+        for paper, own in (("beta_bar", "c3"), ("gamma_bar", "c5")):
+            if paper in vals and own in vals:
+                raise SceneError(f"coefficients.{paper} and coefficients.{own} name one number (beta_bar = eps c3,"
+                                 " gamma_bar = eps c5): give one of them")  # fmt: skip
+        if "D" in vals and not isinstance(vals["D"], str):
+            _check(vals["D"] >= 0, "coefficients.D", vals["D"], ">= 0 (diffusion)")
         if self.coeff_source == "explicit":
             need = ["sigma_c", "D", "beta_bar", "D1", "D2"] + (["gamma_bar"] if self.model == "quintic" else [])
-            missing = [k for k in need if k not in self.coeff_values]
+            missing = [k for k in need if k not in vals and not (k == "beta_bar" and "c3" in vals)
+                       and not (k == "gamma_bar" and "c5" in vals)]  # fmt: skip
             if missing:
                 names = ", ".join("coefficients." + k for k in missing)
                 raise SceneError(f"coefficients.source = 'explicit' needs {names}")
-        return self
 
 
-def _finite(x: float) -> bool:
-    return isinstance(x, int | float) and math.isfinite(x)
+def _finite(x: object) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
 
 
 def _check(ok: bool, key: str, value: object, want: str) -> None:
@@ -181,20 +259,23 @@ def _check(ok: bool, key: str, value: object, want: str) -> None:
 
 def _parse_value(key: str, text: str) -> object:
     """Value of --set KEY=VALUE, typed as the scene file would type it."""
-    if key in ("grid.n", "initial.seed"):
+    if key in _INTEGER_KEYS:
         try:
             return int(text)
         except ValueError:
             raise SceneError(f"--set {key}: want an integer, got {text!r}") from None
-    if key == "initial.kind":
+    if key in _TEXT_KEYS:
         return text
     if key in ("coefficients.D1", "coefficients.D2") and text == "derived":
         return text
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         extra = " or 'derived'" if key in ("coefficients.D1", "coefficients.D2") else ""
         raise SceneError(f"--set {key}: want a number{extra}, got {text!r}") from None
+    if not math.isfinite(value):
+        raise SceneError(f"--set {key}: want a finite number, got {text!r}")
+    return value
 
 
 def parse_sets(sets: Sequence[str]) -> dict[str, object]:
@@ -210,8 +291,7 @@ def parse_sets(sets: Sequence[str]) -> dict[str, object]:
     return out
 
 
-def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path: str = "") -> Scene:
-    """Scene from a parsed TOML document plus --set overrides, validated."""
+def _check_document(doc: Mapping) -> dict:
     doc = {k: dict(v) if isinstance(v, Mapping) else v for k, v in doc.items()}
     for table, body in doc.items():
         if table not in _KEYS:
@@ -229,16 +309,29 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
         for key in keys:
             if key not in doc.get(table, {}):
                 raise SceneError(f"missing {table}.{key}")
+    return doc
+
+
+def _times(values: list, key: str) -> tuple[float, ...]:
+    for x in values:
+        if isinstance(x, bool) or not isinstance(x, int | float):
+            raise SceneError(f"{key} must be numbers, got {x!r}")
+    return tuple(float(x) for x in values)
+
+
+def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path: str = "") -> Scene:
+    """Scene from a parsed TOML document plus --set overrides (c3 replaces beta_bar and back), validated."""
+    doc = _check_document(doc)
     ov = dict(overrides or {})
     for key, value in ov.items():
         table, name = key.split(".", 1)
-        doc.setdefault(table, {})[name] = value
+        body = doc.setdefault(table, {})
+        twin = {"beta_bar": "c3", "c3": "beta_bar", "gamma_bar": "c5", "c5": "gamma_bar"}.get(name)
+        if table == "coefficients" and twin:
+            body.pop(twin, None)  # --set c3 replaces a scene's beta_bar, and the other way round
+        body[name] = value
     s, ph, g, t = doc["scene"], doc["physics"], doc["grid"], doc["time"]
-    ini, co = doc.get("initial", {}), dict(doc.get("coefficients", {}))
-    snaps = t.get("snapshots", [])
-    for x in snaps:
-        if isinstance(x, bool) or not isinstance(x, int | float):
-            raise SceneError(f"time.snapshots must be numbers, got {x!r}")
+    ini, co, fig = doc.get("initial", {}), dict(doc.get("coefficients", {})), doc.get("figures", {})
     source = co.pop("source", "derived")
     scene = Scene(
         name=s["name"],
@@ -249,28 +342,33 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
         nu0=float(ph["nu0"]),
         theta0=float(ph.get("theta0", 1.0)),
         eps=float(ph["eps"]),
+        L=float(ph["L"]) if "L" in ph else None,
         n=g["n"],
+        method=t.get("method", "paper"),
         dtau=float(t["dtau"]),
+        tolerance=float(t["tolerance"]) if "tolerance" in t else None,
         tau_end=float(t["tau_end"]),
-        snapshots=tuple(float(x) for x in snaps),
+        snapshots=_times(t.get("snapshots", []), "time.snapshots"),
         steady_tol=float(t.get("steady_tol", 1e-6)),
         zero_tol=float(t.get("zero_tol", 1e-12)),
         check_every=float(t.get("check_every", 0.01)),
         runaway=float(t.get("runaway", 1e6)),
+        checkpoint_every_s=float(t.get("checkpoint_every_s", 60.0)),
+        checkpoint_every_tau=float(t["checkpoint_every_tau"]) if "checkpoint_every_tau" in t else None,
         initial=InitialSpec(
             kind=ini.get("kind", "random-sines"),
             amplitude=float(ini.get("amplitude", 0.01)),
             seed=ini.get("seed", 1),
             modes=ini.get("modes", 16),
             max_wavenumber=ini.get("max_wavenumber", 10),
+            path=ini.get("path", ""),
         ),
         coeff_source=source,
         coeff_values={k: (v if isinstance(v, str) else float(v)) for k, v in co.items()},
+        figure_times=_times(fig.get("times", []), "figures.times"),
         overrides={k: str(v) for k, v in ov.items()},
         path=path,
     )
-    if not isinstance(scene.name, str) or not scene.name or "/" in scene.name:
-        raise SceneError(f"scene.name = {scene.name!r}: want a non-empty name without '/'")
     return scene.validate()
 
 
@@ -281,177 +379,9 @@ def load(path: str | Path, sets: Sequence[str] = ()) -> Scene:
         raise SceneError(f"scene file {str(path)!r} not found")
     try:
         doc = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise SceneError(f"{path.name}: not valid TOML ({exc})") from None
     return from_dict(doc, parse_sets(sets), path=str(path))
-
-
-# --- coefficients -------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Coefficients:
-    """The numbers a run uses, and where each came from."""
-
-    sigma_c: float
-    D: float
-    beta_bar: float
-    gamma_bar: float | None
-    eps: float
-    d12: coef.D12Provider
-    sources: Mapping[str, str]
-    forced: tuple[str, ...] = ()  # refusals overridden by --force
-    convergence: str = ""  # why a run that could diverge is allowed (sigma_c < 0, small initial data)
-
-    def as_dict(self) -> dict:
-        return {
-            "sigma_c": self.sigma_c,
-            "D": self.D,
-            "beta_bar": self.beta_bar,
-            "gamma_bar": self.gamma_bar,
-            "eps": self.eps,
-            "D1_D2": self.d12.describe(),
-            "sources": dict(self.sources),
-            "forced_past": list(self.forced),
-            "convergence": self.convergence,
-        }
-
-
-def unstable_branch(sigma_c: float, beta_bar: float, gamma_eff: float) -> float | None:
-    """|A| of the smallest uniform state sigma_c + beta_bar |A|^2 + gamma_eff |A|^4 = 0, if any (|A|^2 > 0)."""
-    if gamma_eff == 0:
-        s = -sigma_c / beta_bar if beta_bar != 0 else -1.0
-        return math.sqrt(s) if s > 0 else None
-    disc = beta_bar**2 - 4 * gamma_eff * sigma_c
-    if disc < 0:
-        return None
-    roots = [(-beta_bar + sg * math.sqrt(disc)) / (2 * gamma_eff) for sg in (1, -1)]
-    pos = [r for r in roots if r > 0]
-    return math.sqrt(min(pos)) if pos else None
-
-
-def allowed_decay(
-    model: str, sigma_c: float, beta_bar: float, gamma_bar: float | None, eps: float, amplitude: float
-) -> str:
-    """Why a divergent-looking equation still converges from this data: sigma_c < 0 (A = 0 is stable) and
-    max|A(0)| <= amplitude is below half the unstable uniform branch. Empty string if that does not hold."""
-    g = eps * (gamma_bar or 0.0) if model == "quintic" else 0.0
-    branch = unstable_branch(sigma_c, beta_bar, g)
-    if sigma_c >= 0 or branch is None or amplitude > branch / 2:
-        return ""
-    return (
-        f"sigma_c = {sigma_c:.6g} < 0 and max|A(0)| <= {amplitude:g} is below half the unstable uniform branch"
-        f" |A| = {branch:.6g}: the run converges to A = 0 although the {model} equation diverges above it"
-    )
-
-
-def check_convergence(model: str, sigma_c: float, beta_bar: float, gamma_bar: float | None, eps: float) -> None:
-    """Refuse an equation whose uniform amplitude cannot saturate (paper: Eq. (16) needs beta_bar < 0,
-    Eq. (17) needs gamma_bar < 0 where beta_bar > 0)."""
-    if model == "cubic":
-        if beta_bar > 0:
-            raise SceneError(
-                f"the cubic equation (16) does not converge for beta_bar = {beta_bar:g} > 0 (subcritical:"
-                " |A|^2 A drives blow-up); use scene.model = 'quintic' (Eq. (17)), which needs gamma_bar < 0"
-            )
-        if beta_bar == 0 and sigma_c > 0:
-            raise SceneError(f"beta_bar = 0 with sigma_c = {sigma_c:g} > 0: the cubic equation grows without bound")
-        return
-    g = eps * (gamma_bar if gamma_bar is not None else 0.0)
-    if g > 0 and beta_bar > 0:
-        raise SceneError(
-            f"neither equation converges: beta_bar = {beta_bar:g} > 0 and gamma_bar = {gamma_bar:g} > 0"
-            " (the paper's dense regime nu0 > 0.275)"
-        )
-    if g > 0:
-        raise SceneError(
-            f"the quintic equation (17) does not converge for gamma_bar = {gamma_bar:g} > 0 (eps gamma_bar |A|^4 A"
-            f" drives blow-up); with beta_bar = {beta_bar:g} <= 0 use scene.model = 'cubic' (Eq. (16))"
-        )
-    if g == 0:
-        check_convergence("cubic", sigma_c, beta_bar, None, eps)
-
-
-def resolve_coefficients(scene: Scene, d12: coef.D12Provider | None = None, force: bool = False) -> Coefficients:
-    """The coefficients of a scene: the derived row with overrides, or the explicit numbers.
-
-    A `d12` handed in (a hook d12(tau) -> (D1, D2)) replaces whatever the scene says about D1, D2.
-    force=True turns the convergence refusal into a recorded warning (`Coefficients.forced`): the run
-    then shows what the equation does, and blow-up detection stops it if it diverges.
-    """
-    vals = dict(scene.coeff_values)
-    sources: dict[str, str] = {}
-    row: dict = {}
-    if scene.coeff_source == "derived":
-        try:
-            row = coef.lookup_row(scene.nu0, scene.theta0)
-        except coef.CoefficientError as exc:
-            raise SceneError(str(exc)) from None
-    out: dict[str, float | None] = {}
-    names = ["sigma_c", "D", "beta_bar"] + (["gamma_bar"] if scene.model == "quintic" else [])
-    for k in names:
-        if k in vals:
-            out[k] = float(vals[k])
-            sources[k] = "scene" if f"coefficients.{k}" not in scene.overrides else "override"
-        elif row.get(k) is not None:
-            # The table holds the coefficients of the density amplitude A (units of tau); Eqs. (16)-(17) are
-            # written for the paper's rescaled amplitude A / eps^(1/2), whose cubic and quintic coefficients
-            # are eps * beta_bar and eps * gamma_bar (see generated/coefficients.json "conventions").
-            scale = scene.eps if k in ("beta_bar", "gamma_bar") else 1.0
-            out[k] = scale * float(row[k])
-            sources[k] = f"generated/coefficients.json (nu0 = {row['nu0']:g}, theta0 = {row.get('theta0', 1.0):g})"
-            if scale != 1.0:
-                sources[k] += f" times eps = {scene.eps:g} (amplitude A/eps^(1/2) of Eqs. (16)-(17))"
-        else:
-            raise SceneError(
-                f"{k} at nu0 = {scene.nu0:g} is null in generated/coefficients.json (not derived yet):"
-                f" set it, e.g. --set coefficients.{k}=VALUE, or wait for the derivation"
-            )
-    if scene.model == "cubic":
-        g = vals.get("gamma_bar")
-        if g is None and row.get("gamma_bar") is not None:
-            g = scene.eps * float(row["gamma_bar"])
-        out["gamma_bar"] = None if g is None else float(g)
-    if out["D"] < 0:
-        raise SceneError(f"D = {out['D']:g} < 0: backward diffusion, Eq. (16) is ill-posed")
-    forced: list[str] = []
-    convergence = ""
-    try:
-        check_convergence(scene.model, out["sigma_c"], out["beta_bar"], out["gamma_bar"], scene.eps)
-    except SceneError as exc:
-        convergence = allowed_decay(
-            scene.model, out["sigma_c"], out["beta_bar"], out["gamma_bar"], scene.eps, scene.initial.amplitude
-        )
-        if not convergence and not force:
-            raise SceneError(f"{exc} (--force runs it anyway)") from None
-        if not convergence:
-            forced.append(str(exc))
-    if d12 is None:
-        d1, d2 = vals.get("D1", "derived"), vals.get("D2", "derived")
-        if scene.dim == 1 and "D1" not in vals and "D2" not in vals:
-            d1 = d2 = 0.0  # no xi dependence: D1, D2 never enter
-        if isinstance(d1, str) or isinstance(d2, str):
-            if not (isinstance(d1, str) and isinstance(d2, str)):
-                raise SceneError("D1 and D2 must both be 'derived' or both numbers")
-            try:
-                d12 = coef.derived_d12(scene.nu0, scene.theta0, scene.eps)
-            except coef.CoefficientError as exc:
-                raise SceneError(str(exc)) from None
-            sources["D1_D2"] = "derived"
-        else:
-            d12 = coef.ConstantD12(float(d1), float(d2))
-            sources["D1_D2"] = "override" if {"coefficients.D1", "coefficients.D2"} & set(scene.overrides) else "scene"
-    else:
-        sources["D1_D2"] = "hook"
-    return Coefficients(
-        sigma_c=out["sigma_c"],  # type: ignore[arg-type]
-        D=out["D"],  # type: ignore[arg-type]
-        beta_bar=out["beta_bar"],  # type: ignore[arg-type]
-        gamma_bar=out["gamma_bar"],
-        eps=scene.eps,
-        d12=d12,
-        sources=sources,
-        forced=tuple(forced),
-        convergence=convergence,
-    )
 
 
 def with_overrides(scene: Scene, **changes: object) -> Scene:

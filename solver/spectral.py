@@ -31,10 +31,8 @@ The linear part is exact for any dt (no diffusive step limit); the error is four
 the nonlinear coupling, and spectral in h. The mixed term uses k_xi k_zeta with the Nyquist
 wavenumbers set to 0 (the odd-derivative convention), d_xi^2 and d_zeta^2 use the full k^2.
 
-Why the nonlinear term is numpy and not a generated kernel: one step is 4 forward and 4 inverse 2D FFTs
-plus 4 pointwise evaluations of N; N is a handful of element-wise operations whose cost the bench
-measures as a small fraction of the step (`nonlinear_fraction` in bench/results.json), and generating it
-would change derive/codegen.py and the committed kernels another developer owns for a gain inside the noise.
+The nonlinear term is numpy, not a generated kernel: a step is 4 forward and 4 inverse 2D FFTs plus 4
+pointwise evaluations of N, and the bench measures N as a small fraction of the step.
 """
 
 from __future__ import annotations
@@ -43,21 +41,24 @@ import math
 
 import numpy as np
 
-from .coefficients import D12Provider
+from shearband.rundir.errors import BlowUp
+
+from .closure import Closure
+from .coefficients import Coefficients
 
 GL_NODES = 12
 GL_PANEL = 2.5e-3
 _X, _W = np.polynomial.legendre.leggauss(GL_NODES)
 
 
-def integrate_d12(d12: D12Provider, t0: float, t1: float) -> tuple[float, float]:
+def integrate_d12(closure: Closure, t0: float, t1: float) -> tuple[float, float]:
     """int_t0^t1 D1, int_t0^t1 D2 by composite Gauss-Legendre (GL_NODES per panel <= GL_PANEL)."""
-    ((i1, i2),) = _integrals(d12, [(t0, t1)])
+    ((i1, i2),) = _integrals(closure, [(t0, t1)])
     return i1, i2
 
 
-def _integrals(d12: D12Provider, intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """integrate_d12 over several intervals with one call of the provider."""
+def _integrals(closure: Closure, intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """integrate_d12 over several intervals with one call of the closure."""
     nodes, weights, owner = [], [], []
     for k, (t0, t1) in enumerate(intervals):
         if t1 == t0:
@@ -73,7 +74,7 @@ def _integrals(d12: D12Provider, intervals: list[tuple[float, float]]) -> list[t
     if not nodes:
         return out
     x, w, o = np.concatenate(nodes), np.concatenate(weights), np.concatenate(owner)
-    d1, d2 = d12.values(x)
+    d1, d2 = closure.values(x)
     s1 = np.bincount(o, weights=w * d1, minlength=len(intervals))
     s2 = np.bincount(o, weights=w * d2, minlength=len(intervals))
     return [(float(s1[k]), float(s2[k])) for k in range(len(intervals))]
@@ -89,49 +90,33 @@ def wavenumbers(n: int, length: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
 
 
 class IFRK4:
-    """Lawson integrating-factor RK4, pseudo-spectral in space, for Eqs. (16)/(17) on [-1, 1)^2.
+    """Lawson integrating-factor RK4, pseudo-spectral in space, for Eqs. (16)/(17) on the square of side `extent`.
 
     dim = 2: A of shape (n_xi, n_zeta); dim = 1: shape (rows, n_zeta), each row an independent zeta line
     (D1, D2 ignored), as the 1D kernels do. tau of step k is tau0 + k dtau.
     """
 
-    def __init__(
-        self,
-        A: np.ndarray,
-        dtau: float,
-        model: str,
-        dim: int,
-        sigma_c: float,
-        D: float,
-        beta_bar: float,
-        gamma_bar: float | None,
-        eps: float,
-        d12: D12Provider,
-        tau0: float = 0.0,
-    ):
-        if model not in ("cubic", "quintic"):
-            raise ValueError(f"model must be cubic or quintic, not {model!r}")
-        if dim not in (1, 2):
-            raise ValueError(f"dim must be 1 or 2, not {dim}")
+    def __init__(self, A: np.ndarray, dtau: float, c: Coefficients, tau0: float = 0.0, extent: float = 2.0):
         A = np.asarray(A, dtype=np.complex128)
         if A.ndim != 2:
             raise ValueError("A must be a 2D array")
         self.shape = A.shape
         self.dtau, self.tau0, self.step = float(dtau), float(tau0), 0
-        self.model, self.dim = model, dim
-        self.sigma_c, self.D, self.beta_bar = float(sigma_c), float(D), float(beta_bar)
-        self.eg = float(eps) * float(gamma_bar or 0.0) if model == "quintic" else 0.0
-        self.d12 = d12
+        self.c, self.extent = c, float(extent)
+        self.dim = c.dim
+        self.sigma_c, self.D, self.beta_bar = float(c.sigma_c), float(c.D), float(c.beta_bar)
+        self.eg = c.quintic
+        self.closure = c.closure
         nx, nz = A.shape
-        kz, kz_odd = wavenumbers(nz)
+        kz, kz_odd = wavenumbers(nz, self.extent)
         self._base = (self.sigma_c - self.D * kz**2)[None, :] * np.ones((nx, 1))  # rate without D1, D2
-        if dim == 2:
-            kx, kx_odd = wavenumbers(nx)
+        if self.dim == 2:
+            kx, kx_odd = wavenumbers(nx, self.extent)
             self._kx2 = kx**2
             self._kxz = kx_odd[:, None] * kz_odd[None, :]
         else:
             self._kx2 = self._kxz = None
-        self._axes = (0, 1) if dim == 2 else (1,)
+        self._axes = (0, 1) if self.dim == 2 else (1,)
         self.Ahat = np.fft.fftn(A, axes=self._axes)
         self._cache: tuple | None = None
         self._base_h: tuple | None = None
@@ -151,16 +136,24 @@ class IFRK4:
         g = self.beta_bar * s if self.eg == 0.0 else s * (self.beta_bar + self.eg * s)
         return np.fft.fftn(a * g, axes=self._axes)
 
-    def _factors(self, t: float, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def rhs(self) -> np.ndarray:
+        """F(A) at the current tau: the linear rates in Fourier space plus the pointwise nonlinearity."""
+        rate = self._base
         if self.dim == 2:
-            (a1, a2), (b1, b2) = _integrals(self.d12, [(t, t + 0.5 * h), (t + 0.5 * h, t + h)])
+            d1, d2 = (float(x) for x in self.closure(self.tau))
+            rate = rate - d1 * self._kx2[:, None] - d2 * self._kxz
+        return np.fft.ifftn(rate * self.Ahat + self._N(self.Ahat), axes=self._axes)
+
+    def _factors(self, t: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self.dim == 2:
+            (a1, a2), (b1, b2) = _integrals(self.closure, [(t, t + 0.5 * dt), (t + 0.5 * dt, t + dt)])
         else:
             a1 = a2 = b1 = b2 = 0.0
-        key = (h, a1, a2, b1, b2)
+        key = (dt, a1, a2, b1, b2)
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1]
-        if self._base_h is None or self._base_h[0] != h:
-            self._base_h = (h, np.exp(0.5 * h * self._base))
+        if self._base_h is None or self._base_h[0] != dt:
+            self._base_h = (dt, np.exp(0.5 * dt * self._base))
         base = self._base_h[1]
 
         def factor(i1: float, i2: float) -> np.ndarray:
@@ -174,20 +167,21 @@ class IFRK4:
         self._cache = (key, out)
         return out
 
-    def _step(self, u: np.ndarray, t: float, h: float) -> np.ndarray:
-        E1, E2, E = self._factors(t, h)
+    def _step(self, u: np.ndarray, t: float, dt: float) -> np.ndarray:
+        E1, E2, E = self._factors(t, dt)
         k1 = self._N(u)
-        k2 = self._N(E1 * (u + 0.5 * h * k1))
-        k3 = self._N(E1 * u + 0.5 * h * k2)
-        k4 = self._N(E * u + h * E2 * k3)
-        return E * u + (h / 6.0) * (E * k1 + 2.0 * E2 * (k2 + k3) + k4)
+        k2 = self._N(E1 * (u + 0.5 * dt * k1))
+        k3 = self._N(E1 * u + 0.5 * dt * k2)
+        k4 = self._N(E * u + dt * E2 * k3)
+        return E * u + (dt / 6.0) * (E * k1 + 2.0 * E2 * (k2 + k3) + k4)
 
     def _check(self, u: np.ndarray) -> None:
         if not np.all(np.isfinite(u)):
-            raise FloatingPointError(f"IFRK4 field not finite at step {self.step} (tau = {self.tau:g})")
+            raise BlowUp(f"blow-up at tau = {self.tau:.6g}: the spectral field is not finite; reduce time.dtau",
+                         step=self.step, time=self.tau)  # fmt: skip
 
     def advance(self, nsteps: int) -> None:
-        """nsteps IFRK4 steps of dtau; FloatingPointError if the field stops being finite."""
+        """nsteps IFRK4 steps of dtau; BlowUp if the field stops being finite."""
         u = self.Ahat
         for _ in range(int(nsteps)):
             u = self._step(u, self.tau, self.dtau)
@@ -209,10 +203,10 @@ class IFRK4:
         steps = 0
         u = self.Ahat
         while t < tau_end * (1 - 1e-14):
-            h = dt_max * min(1.0, max(min_ratio, t / tau_ramp))
-            h = min(h, tau_end - t)
-            u = self._step(u, t, h)
-            t += h
+            dt = dt_max * min(1.0, max(min_ratio, t / tau_ramp))
+            dt = min(dt, tau_end - t)
+            u = self._step(u, t, dt)
+            t += dt
             steps += 1
         self._check(u)
         self.Ahat = u

@@ -10,9 +10,9 @@ b = 2 pi l / n_zeta, is an eigenvector of the discretised linear part of Eqs. (1
 stable for real lambda dtau in [RK4_REAL_LIMIT, 0], RK4_REAL_LIMIT = -2.78529356..., the negative real
 root of 1 + z + z^2/2 + z^3/6 + z^4/24 = 1. Linearising instead about the uniform steady state
 |A|^2 = R (sigma_c + beta_bar R + eps gamma_bar R^2 = 0) replaces sigma_c by 2 R G'(R) on the amplitude
-mode and by 0 on the phase mode. The bound is dtau_max = |RK4_REAL_LIMIT| / |lambda_min|, lambda_min the
-most negative eigenvalue over all modes, both linearisations and every stage time of the run (D1, D2
-depend on tau).
+mode and by 0 on the phase mode (Coefficients.uniform_linear_rates). The bound is
+dtau_max = |RK4_REAL_LIMIT| / |lambda_min|, lambda_min the most negative eigenvalue over all modes, both
+linearisations and every stage time of the run (D1, D2 depend on tau).
 """
 
 from __future__ import annotations
@@ -22,38 +22,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shearband.rundir.errors import BlowUp
+
 from . import kernels
-from .coefficients import D12Provider
+from .coefficients import Coefficients
 
 RK4_REAL_LIMIT = float(min(r.real for r in np.roots([1 / 24, 1 / 6, 1 / 2, 1]) if abs(r.imag) < 1e-12))
 STAGE_OFFSETS = np.array([0.0, 0.5, 0.5, 1.0])
 
 
-class BlowUp(RuntimeError):
-    """NaN, Inf or a runaway |A| appeared; `step` and `tau` say where."""
-
-    def __init__(self, step: int, tau: float, message: str):
-        super().__init__(message)
-        self.step, self.tau = step, tau
-
-
 class StabilityError(ValueError):
     """dtau above the linear RK4 stability bound (pass force=True / --force to run anyway)."""
-
-
-def uniform_steady_R(sigma_c: float, beta_bar: float, gamma_bar: float | None, eps: float, model: str) -> float | None:
-    """|A|^2 of the stable uniform steady state (None if only A = 0)."""
-    g = eps * gamma_bar if (model == "quintic" and gamma_bar) else 0.0
-    if g == 0.0:
-        if beta_bar < 0 and sigma_c > 0:
-            return -sigma_c / beta_bar
-        return None
-    disc = beta_bar**2 - 4 * g * sigma_c
-    if disc < 0:
-        return None
-    roots = [(-beta_bar + s * math.sqrt(disc)) / (2 * g) for s in (1.0, -1.0)]
-    stable = [R for R in roots if R > 0 and 2 * R * (beta_bar + 2 * g * R) < 0]
-    return max(stable) if stable else None
 
 
 def _diffusion_min(nx: int, nz: int, h: float, D: float, D1: np.ndarray, D2: np.ndarray) -> np.ndarray:
@@ -138,20 +117,13 @@ def stability(
     h: float,
     dtau: float,
     tau_end: float,
-    model: str,
-    dim: int,
-    sigma_c: float,
-    D: float,
-    beta_bar: float,
-    gamma_bar: float | None,
-    eps: float,
-    d12: D12Provider,
+    c: Coefficients,
     max_samples: int = 2001,
     dense_steps: int = 2000,
 ) -> StabilityReport:
     """The linear RK4 bound over the stage times of [0, tau_end]: every stage time of the first
     dense_steps steps, and max_samples evenly spaced times over the whole run."""
-    nx, nz = shape if dim == 2 else (1, shape[1])
+    nx, nz = shape if c.dim == 2 else (1, shape[1])
     nsteps = max(1, int(math.ceil(tau_end / dtau - 1e-9)))
     # every stage time of the first dense_steps steps (where the hybrid D1, D2 change fastest), then an even
     # sampling of the whole run
@@ -161,35 +133,30 @@ def stability(
             [np.arange(dense + 1) * dtau, (np.arange(dense) + 0.5) * dtau, np.linspace(0.0, tau_end, max_samples)]
         )
     )
-    D1, D2 = d12.values(taus)
-    if dim == 1:
+    D1, D2 = c.closure.values(taus)
+    if c.dim == 1:
         D1, D2 = np.zeros_like(taus), np.zeros_like(taus)
     # Over the modes, the diffusive eigenvalue is affine in (D1, D2): its minimum is concave and its
     # maximum convex in (D1, D2), so both extremes over the sampled times sit at vertices of the convex
-    # hull of the sampled (D1, D2) points. Only those are evaluated (exact, and fast for any provider).
+    # hull of the sampled (D1, D2) points. Only those are evaluated (exact, and fast for any closure).
     hull = _hull_vertices(D1, D2)
-    diff_h = _diffusion_min(nx, nz, h, D, D1[hull], D2[hull])
+    diff_h = _diffusion_min(nx, nz, h, c.D, D1[hull], D2[hull])
     diff = np.full(len(taus), np.inf)
     diff[hull] = diff_h
-    shifts = [sigma_c]
-    R = uniform_steady_R(sigma_c, beta_bar, gamma_bar, eps, model)
-    if R is not None:
-        g = eps * (gamma_bar or 0.0) if model == "quintic" else 0.0
-        shifts.append(min(0.0, 2 * R * (beta_bar + 2 * g * R)))
-    lam = diff + min(shifts)
+    lam = diff + min(c.uniform_linear_rates())
     k = int(np.argmin(lam))
     lam_min = float(lam[k])
     dmax = math.inf if lam_min >= 0 else abs(RK4_REAL_LIMIT) / abs(lam_min)
-    psd = bool(np.all(D1 >= 0) and D >= 0 and np.all(D1 * D >= D2**2 / 4 - 1e-15))
-    lam_max = sigma_c + max(_diffusion_max(nx, nz, h, D, float(D1[i]), float(D2[i])) for i in hull)
+    psd = bool(np.all(D1 >= 0) and c.D >= 0 and np.all(D1 * c.D >= D2**2 / 4 - 1e-15))
+    lam_max = c.sigma_c + max(_diffusion_max(nx, nz, h, c.D, float(D1[i]), float(D2[i])) for i in hull)
     return StabilityReport(lam_min, float(taus[k]), dmax, dtau, lam_max, psd, len(taus))
 
 
 class Stepper:
     """Classic RK4 with the fused generated kernels; A advanced in place, four arrays in all.
 
-    tau of step k is tau0 + k dtau exactly (no accumulated time error); D1, D2 are taken from d12 at
-    the stage times tau_k, tau_k + dtau/2 (stages 2 and 3), tau_k + dtau.
+    tau of step k is tau0 + k dtau exactly (no accumulated time error); D1, D2 are taken from the closure
+    at the stage times tau_k, tau_k + dtau/2 (stages 2 and 3), tau_k + dtau.
     """
 
     def __init__(
@@ -197,14 +164,7 @@ class Stepper:
         A: np.ndarray,
         dtau: float,
         h: float,
-        model: str,
-        dim: int,
-        sigma_c: float,
-        D: float,
-        beta_bar: float,
-        gamma_bar: float | None,
-        eps: float,
-        d12: D12Provider,
+        c: Coefficients,
         runaway: float = 1e6,
         tau0: float = 0.0,
         which: str | None = None,
@@ -214,19 +174,25 @@ class Stepper:
             raise ValueError("A must be a 2D array with at least 3 points along zeta")
         self._work = [np.zeros_like(self.A) for _ in range(3)]
         self.dtau, self.h, self.tau0 = float(dtau), float(h), float(tau0)
-        self.variant = kernels.variant(model, dim)
+        self.c = c
+        self.variant = kernels.variant(c.model, c.dim)
         self.module = kernels.module(which)
         self._rk4 = self.module.RK4[self.variant]
         self._rhs = self.module.RHS[self.variant]
-        self.sigma_c, self.D, self.beta_bar = float(sigma_c), float(D), float(beta_bar)
-        self.gamma_bar = float(gamma_bar or 0.0) if model == "quintic" else 0.0
-        self.eps, self.d12, self.runaway = float(eps), d12, float(runaway)
-        self.dim = dim
+        self.runaway = float(runaway)
         self.step = 0
+
+    @property
+    def dim(self) -> int:
+        return self.c.dim
 
     @property
     def tau(self) -> float:
         return self.tau0 + self.step * self.dtau
+
+    def _args(self) -> tuple[float, float]:
+        """(beta_bar, gamma_bar) as the kernel takes them; gamma_bar = 0 for Eq. (16)."""
+        return self.c.beta_bar, (self.c.gamma_bar if self.c.model == "quintic" else 0.0)
 
     def _tables(self, nsteps: int) -> tuple[np.ndarray, np.ndarray]:
         k = self.step + np.arange(nsteps)[:, None]
@@ -234,7 +200,7 @@ class Stepper:
         if self.dim == 1:
             z = np.zeros_like(taus)
             return z, z
-        d1, d2 = self.d12.values(taus)
+        d1, d2 = self.c.closure.values(taus)
         return np.ascontiguousarray(d1, dtype=float), np.ascontiguousarray(d2, dtype=float)
 
     def advance(self, nsteps: int) -> None:
@@ -243,45 +209,47 @@ class Stepper:
             return
         d1, d2 = self._tables(nsteps)
         U1, U2, C = self._work
+        beta, gamma = self._args()
         done, blown = self._rk4(
-            self.A, U1, U2, C, self.dtau, self.sigma_c, self.D, d1, d2, self.beta_bar, self.gamma_bar, self.eps,
-            self.h, self.runaway,
+            self.A, U1, U2, C, self.dtau, self.c.sigma_c, self.c.D, d1, d2, beta, gamma, self.c.eps, self.h,
+            self.runaway,
         )  # fmt: skip
         self.step += done
         if blown:
             what = "NaN/Inf" if not np.all(np.isfinite(self.A)) else f"|A| above the runaway threshold {self.runaway:g}"
             raise BlowUp(
-                self.step,
-                self.tau,
                 f"blow-up at step {self.step} (tau = {self.tau:.6g}): {what}; reduce time.dtau (see the stability"
                 " bound in summary.json) or check the coefficients",
+                step=self.step,
+                time=self.tau,
             )
 
     def rhs(self, A: np.ndarray | None = None, tau: float | None = None) -> np.ndarray:
         """F(A) at time tau (defaults: the current state and time)."""
         A = self.A if A is None else np.ascontiguousarray(A, dtype=np.complex128)
         tau = self.tau if tau is None else tau
-        d1, d2 = (0.0, 0.0) if self.dim == 1 else (float(x) for x in self.d12(tau))
+        d1, d2 = (0.0, 0.0) if self.dim == 1 else (float(x) for x in self.c.closure(tau))
         out = np.empty_like(A)
-        self._rhs(A, out, self.sigma_c, self.D, d1, d2, self.beta_bar, self.gamma_bar, self.eps, self.h)
+        beta, gamma = self._args()
+        self._rhs(A, out, self.c.sigma_c, self.c.D, d1, d2, beta, gamma, self.c.eps, self.h)
         return out
 
     def reduce_to_1d(self) -> None:
         """Continue as the 1D (zeta-only) equation on the xi-mean of A, shape (1, n_zeta); irreversible.
 
         Exact when D1 = D2 = 0 and A does not depend on xi (the 2D kernel then advances every row as the
-        1D equation); the runner decides when both hold to its tolerance (solver/runner.py)."""
+        1D equation); the runner decides when both hold to its tolerance."""
         if self.dim == 1:
             return
         self.A = np.ascontiguousarray(self.A.mean(axis=0, keepdims=True))
         self._work = [np.zeros_like(self.A) for _ in range(3)]
-        self.dim = 1
-        self.variant = kernels.variant(self.variant[:-2], 1)
+        self.c = self.c.with_dim(1)
+        self.variant = kernels.variant(self.c.model, 1)
         self._rk4 = self.module.RK4[self.variant]
         self._rhs = self.module.RHS[self.variant]
 
     def steady_ratio(self) -> float:
-        """max |dA/dtau| / max |A| (inf if A = 0 ... never: 0/0 gives nan -> handled by the caller)."""
+        """max |dA/dtau| / max |A| (0 for A = 0)."""
         amax = float(np.abs(self.A).max())
         if amax == 0.0:
             return 0.0

@@ -11,12 +11,9 @@ import math
 from dataclasses import dataclass
 
 from shearband.generated import model
+from shearband.rundir.errors import ParameterError
 
 NU_MAX = 0.7
-
-
-class ParameterError(ValueError):
-    """A parameter outside its valid range; the message is one line naming it and the range."""
 
 
 def check_nu0(nu0: float) -> None:
@@ -75,7 +72,7 @@ def e_of_theta0(nu0: float, theta0: float, eps: float) -> float:
 
 
 @dataclass(frozen=True)
-class State:
+class HomogeneousState:
     """phi_0 = (nu0, eps y, 0, theta0) with the restitution coefficient e that keeps it steady."""
 
     nu0: float
@@ -84,11 +81,11 @@ class State:
     e: float
 
 
-def resolve(nu0: float, eps: float, theta0: float | None = None, e: float | None = None) -> State:
+def resolve(nu0: float, eps: float, theta0: float | None = None, e: float | None = None) -> HomogeneousState:
     """Exactly one of theta0, e given; the other follows from the energy balance."""
     if (theta0 is None) == (e is None):
         raise ParameterError("give exactly one of theta0 and e (the other follows from the energy balance)")
     if theta0 is not None:
-        return State(nu0, eps, theta0, e_of_theta0(nu0, theta0, eps))
+        return HomogeneousState(nu0, eps, theta0, e_of_theta0(nu0, theta0, eps))
     assert e is not None
-    return State(nu0, eps, theta0_of_e(nu0, e, eps), e)
+    return HomogeneousState(nu0, eps, theta0_of_e(nu0, e, eps), e)

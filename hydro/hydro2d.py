@@ -1,0 +1,556 @@
+"""Direct numerical simulation of the full 2D hydrodynamics, Eqs. (1)-(6), under Lees-Edwards shear.
+
+Independent of ``derive/``: plain numpy / scipy, written from the paper (Eqs. (1)-(6), Table 1, Eq. (7)).
+
+Model
+-----
+Units: mass m, length d, time 2d/U; ``eps`` = 2d/L is the shear rate.  Fields (nu, u', w, theta) with
+u = eps*y + u' on the box [-Lx/2, Lx/2) x [-Ly/2, Ly/2) (default Lx = Ly = 2/eps, so (xi, zeta) = eps (x, y)
+covers [-1, 1)^2), Lees-Edwards periodic.  In the sheared frame x' = x - eps s y (frame time s, see the
+remap below) the fields are doubly periodic and the base-flow advection -eps y d_x drops out: Eqs. (1)-(3)
+read, with v' = (u', w) and the lab gradient d_x = d_x', d_y = d_y' - eps s d_x',
+
+    d_s nu     = - d_x (nu u') - d_y (nu w)                          (conservative: mass exact)
+    d_s u'     = - u' d_x u' - w (eps + d_y u') - (d_x P_xx + d_y P_xy) / nu
+    d_s w      = - u' d_x w  - w d_y w          - (d_x P_xy + d_y P_yy) / nu
+    d_s theta  = - v'.grad theta - (2/nu) [ P : grad v + div q + chi ]
+
+with the stress, heat flux and dissipation of Eqs. (4)-(6) evaluated on the total velocity gradient
+(d_y u = eps + d_y u'), Table 1 for p, xi, eta, kappa, lambda and Eq. (7) for g.  A Fourier mode
+exp(i (k_x x' + k_y y)) of the sheared frame has the lab wavevector K(s) = (k_x, k_y - eps s k_x).
+
+Numerics
+--------
+* Rogallo's sheared-frame pseudo-spectral method.  The state holds the Fourier coefficients c_mn
+  (about the box centre: f = sum c_mn exp(i (k_m x' + k_n y)), k_m = 2 pi m / Lx, k_n = 2 pi n / Ly) of
+  the four fields on the 2/3-rule band 0 <= m <= Mx = (Nx - 1) // 3, |n| <= My = (Ny - 1) // 3, as an
+  array (4, 2 My + 1, Mx + 1), row My + n, column m (m < 0 follow from reality).  Products are evaluated
+  on the Nx x Ny grid of the sheared frame and truncated back to the band, as in hydro1d (the 2/3 rule
+  removes quadratic aliasing exactly; the non-polynomial terms alias below round-off for resolved fields).
+* Remap.  The sheared lattice realigns every t_r = Lx / (eps Ly): K(s + t_r) of label (m, n) is K(s) of
+  label (m, n - m).  The frame time s runs in [-t_r/2, t_r/2) (lab frame at t = 0, so the largest tilt is
+  half a period); when s reaches t_r/2 every coefficient moves from (m, n) to (m, n - m), s jumps to
+  -t_r/2, and the modes pushed out of the band (|n - m| > My, the most strongly sheared) are dropped.  Lab
+  values of a field whose dropped modes vanish are unchanged (the relabelling is exact).
+* Time stepping: exponential RK4 (Cox & Matthews 2002) on d u/ds = L(K(s)) u + N(u, s), u = state - phi_0,
+  with L the 4x4 linearisation at phi_0 of every retained mode.  L depends on s through K(s); it is
+  frozen at the midpoint of each step and the rest, (L(K(s)) - L(K(s_mid))) u, stays in N, which the
+  scheme integrates to fourth order (the measured order is 4).  The blocks are real after the change of
+  basis (u', w) -> -i (u', w), so the phi-functions of h L are computed per step for all modes at once by
+  Horner's rule on h L / 2^j and j doublings (real 4x4 products).  The sound modes (fast, weakly damped at
+  small K) and the stiff viscous / conductive decay at large K are integrated exactly; the step is limited
+  only by the accuracy of the nonlinear and shear-time-dependent remainder.
+* FFTs: scipy.fft (pocketfft) with ``fft_workers`` threads, forward-normalised.
+
+Public API: ``Hydro2DParams`` (``validate()`` raises ``ParameterError``), ``Hydro2D`` (the model: ``rhs``,
+``linear_block``, conversions, diagnostics), ``ETDRK4`` (the integrator: ``advance``, ``state`` /
+``set_state``), ``run`` (advance to output times, callback at each, raises ``BlowUp``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft as sfft
+
+from shearband.rundir.errors import BlowUp, ParameterError
+
+from .transport import NU_MAX, SQ2PI, SQPI2, finite_real, integer, resolve_balance, transport, transport_derivatives
+
+__all__ = ["ETDRK4", "FIELDS", "Hydro2D", "Hydro2DParams", "run"]
+
+FIELDS = ("nu", "u", "w", "theta")
+MAX_N = 1024  # grid points per direction
+MAX_POINTS = 2**20  # Nx * Ny
+MAX_LENGTH = 1.0e6  # box side in units of d
+MAX_STEPS = 10**8  # steps of one advance
+
+
+@dataclass(frozen=True)
+class Hydro2DParams:
+    """Parameters of the 2D direct simulation.  Either ``theta0`` or ``e`` (if neither: theta0 = 1).
+
+    nu0          mean area fraction, 0 < nu0 < 0.7 (validity of g, Eq. (7))
+    eps          shear rate (units (2d/U)^-1), 0 < eps <= 1
+    theta0 / e   homogeneous temperature / restitution coefficient (the other follows from the energy balance)
+    Lx, Ly       box sides in units of d (default 2/eps each, the paper's square), at most 1e6
+    Nx, Ny       grid points (even, 8..1024, Nx * Ny <= 2^20); modes 0 <= m <= (Nx-1)//3, |n| <= (Ny-1)//3
+    dt           largest time step of the integrator (units 2d/U); steps are shortened to land on remaps and
+                 output times
+    nu_limit     blow-up when nu reaches it (default 0.7, validity limit of g); values up to 1 go beyond
+                 the stated validity of the model
+    resolution_tol  blow-up at an output if the outer third of the band holds more than this fraction of
+                 the largest non-mean coefficient (under-resolution); None disables
+    fft_workers  threads of scipy.fft (1..64)
+    """
+
+    nu0: float
+    eps: float = 0.01
+    theta0: float | None = None
+    e: float | None = None
+    Lx: float | None = None
+    Ly: float | None = None
+    Nx: int = 64
+    Ny: int = 64
+    dt: float = 4.0
+    nu_limit: float = NU_MAX
+    resolution_tol: float | None = 1.0e-3
+    fft_workers: int = 1
+
+    def validate(self) -> Hydro2DParams:
+        """Check every parameter; raise ParameterError with a one-line message naming it and its range."""
+        nu0 = finite_real("nu0", self.nu0)
+        if not 0.0 < nu0 < NU_MAX:
+            raise ParameterError(f"nu0={nu0:g}: must satisfy 0 < nu0 < 0.7 (validity of g(nu), Eq. (7))")
+        eps = finite_real("eps", self.eps)
+        if not 0.0 < eps <= 1.0:
+            raise ParameterError(f"eps={eps:g}: must satisfy 0 < eps <= 1")
+        if self.theta0 is not None and self.e is not None:
+            raise ParameterError("theta0 and e: give one of them, not both (the other follows from the energy balance)")
+        if self.theta0 is not None and not 0.0 < finite_real("theta0", self.theta0) <= 1e6:
+            raise ParameterError(f"theta0={self.theta0:g}: must satisfy 0 < theta0 <= 1e6")
+        if self.e is not None and not 0.0 < finite_real("e", self.e) < 1.0:
+            raise ParameterError(f"e={self.e:g}: must satisfy 0 < e < 1 (e = 1 has no shear-heated steady state)")
+        for name in ("Lx", "Ly"):
+            v = getattr(self, name)
+            if v is not None and not 0.0 < finite_real(name, v) <= MAX_LENGTH:
+                raise ParameterError(f"{name}={v:g}: must satisfy 0 < {name} <= {MAX_LENGTH:g}")
+        for name in ("Nx", "Ny"):
+            v = integer(name, getattr(self, name), 8, MAX_N)
+            if v % 2:
+                raise ParameterError(f"{name}={v}: must be even")
+        if self.Nx * self.Ny > MAX_POINTS:
+            raise ParameterError(f"Nx*Ny={self.Nx * self.Ny}: must be at most {MAX_POINTS} (memory cap)")
+        dt = finite_real("dt", self.dt)
+        if not 0.0 < dt <= 1e4:
+            raise ParameterError(f"dt={dt:g}: must satisfy 0 < dt <= 1e4")
+        if not NU_MAX <= finite_real("nu_limit", self.nu_limit) < 1.0:
+            raise ParameterError(f"nu_limit={self.nu_limit:g}: must satisfy 0.7 <= nu_limit < 1")
+        if self.resolution_tol is not None and not 0.0 < finite_real("resolution_tol", self.resolution_tol) < 1.0:
+            raise ParameterError(f"resolution_tol={self.resolution_tol:g}: must satisfy 0 < resolution_tol < 1")
+        integer("fft_workers", self.fft_workers, 1, 64)
+        return self
+
+
+class _Unphysical(Exception):
+    """Raised inside the right-hand side when the fields leave the physical domain."""
+
+
+class Hydro2D:
+    """The pseudo-spectral model: band states (4, 2 My + 1, Mx + 1) of centred coefficients c_mn."""
+
+    def __init__(self, params: Hydro2DParams):
+        self.params = params.validate()
+        self.nu0, self.eps = float(params.nu0), float(params.eps)
+        self.delta, self.theta0 = resolve_balance(self.nu0, self.eps, params.theta0, params.e)
+        self.e = 1.0 - self.delta
+        self.Lx = 2.0 / self.eps if params.Lx is None else float(params.Lx)
+        self.Ly = 2.0 / self.eps if params.Ly is None else float(params.Ly)
+        self.Nx, self.Ny = int(params.Nx), int(params.Ny)
+        self.Mx, self.My = (self.Nx - 1) // 3, (self.Ny - 1) // 3
+        self.t_r = self.Lx / (self.eps * self.Ly)
+        self.nu_limit = float(params.nu_limit)
+        self.workers = int(params.fft_workers)
+        m = np.arange(self.Mx + 1)
+        n = np.arange(-self.My, self.My + 1)
+        self.m, self.n = m, n
+        self.kx = 2.0 * np.pi * m / self.Lx
+        self.ky = 2.0 * np.pi * n / self.Ly
+        self.band_shape = (2 * self.My + 1, self.Mx + 1)
+        # grid origin at the corner of the box: FFT coefficient = c_mn (-1)^(m+n)
+        self._sign = np.where((n[:, None] + m[None, :]) % 2 == 0, 1.0, -1.0)
+        self.x = -self.Lx / 2.0 + self.Lx * np.arange(self.Nx) / self.Nx
+        self.y = -self.Ly / 2.0 + self.Ly * np.arange(self.Ny) / self.Ny
+        self.ce = self.delta * (2.0 - self.delta) / (4.0 * SQ2PI)
+        self._lin = self._linear_constants()
+
+    # -- conversions -----------------------------------------------------------------------------------
+    def _to_fft(self, B: np.ndarray) -> np.ndarray:
+        """Band coefficients (..., 2My+1, Mx+1) -> forward-normalised rfft2 layout (..., Ny, Nx//2+1)."""
+        My, Mx = self.My, self.Mx
+        F = np.zeros(B.shape[:-2] + (self.Ny, self.Nx // 2 + 1), complex)
+        Bs = B * self._sign
+        F[..., : My + 1, : Mx + 1] = Bs[..., My:, :]
+        F[..., self.Ny - My :, : Mx + 1] = Bs[..., :My, :]
+        return F
+
+    def _from_fft(self, F: np.ndarray) -> np.ndarray:
+        My, Mx = self.My, self.Mx
+        B = np.concatenate([F[..., self.Ny - My :, : Mx + 1], F[..., : My + 1, : Mx + 1]], axis=-2)
+        return B * self._sign
+
+    def _irfft(self, B: np.ndarray) -> np.ndarray:
+        return sfft.irfft2(self._to_fft(B), s=(self.Ny, self.Nx), norm="forward", workers=self.workers)
+
+    def _rfft(self, f: np.ndarray) -> np.ndarray:
+        return self._from_fft(sfft.rfft2(f, norm="forward", workers=self.workers))
+
+    def to_physical(self, S: np.ndarray) -> np.ndarray:
+        """Fields (4, Ny, Nx) on the sheared-frame grid (x'_i, y_j) = (-Lx/2 + i Lx/Nx, -Ly/2 + j Ly/Ny)."""
+        return self._irfft(S)
+
+    def from_physical(self, f: np.ndarray) -> np.ndarray:
+        """Band state of fields given on the sheared-frame grid (projected on the band)."""
+        f = np.asarray(f, float)
+        if f.shape[-2:] != (self.Ny, self.Nx):
+            raise ParameterError(f"fields: shape {f.shape} must end with (Ny, Nx) = ({self.Ny}, {self.Nx})")
+        return self._rfft(f)
+
+    def to_lab(self, S: np.ndarray, s: float) -> np.ndarray:
+        """Fields (4, Ny, Nx) on the lab grid (x_i, y_j) at frame time s: row y_j of the sheared frame shifted by
+        eps s y_j in x (the lab density map at any time)."""
+        Mx = self.Mx
+        rows = np.exp(1j * self.ky[:, None] * self.y[None, :])  # (2My+1, Ny)
+        Sx = np.einsum("...nm,nj->...jm", S, rows)  # x-spectra of every row, (..., Ny, Mx+1)
+        Sx = Sx * np.exp(-1j * self.kx[None, :] * self.eps * s * self.y[:, None])
+        Sx = Sx * np.where(self.m % 2 == 0, 1.0, -1.0)
+        F = np.zeros(S.shape[:-2] + (self.Ny, self.Nx // 2 + 1), complex)
+        F[..., : Mx + 1] = Sx
+        return sfft.irfft(F, n=self.Nx, axis=-1, norm="forward", workers=self.workers)
+
+    def base_state(self) -> np.ndarray:
+        """phi_0 = (nu0, u' = 0, w = 0, theta0)."""
+        S = np.zeros((4,) + self.band_shape, complex)
+        S[0, self.My, 0] = self.nu0
+        S[3, self.My, 0] = self.theta0
+        return S
+
+    def mode_state(self, m: int, n: int, vec: Iterable[complex]) -> np.ndarray:
+        """Band array of the disturbance sum_i vec_i exp(i (k_m x' + k_n y)) e_i + c.c. (0 <= m <= Mx, |n| <= My)."""
+        if not (0 <= m <= self.Mx and abs(n) <= self.My) or (m, n) == (0, 0):
+            raise ParameterError(f"mode (m, n) = ({m}, {n}): must satisfy 0 <= m <= {self.Mx}, |n| <= {self.My}, != 0")
+        v = np.asarray(list(vec), complex)
+        S = np.zeros((4,) + self.band_shape, complex)
+        S[:, self.My + n, m] = v
+        if m == 0:
+            S[:, self.My - n, 0] = v.conj()
+        return S
+
+    def perturbed_state(self, amplitude: float, max_mode: int, seed: int = 0) -> np.ndarray:
+        """phi_0 plus a density disturbance of random phases on the modes 0 <= m, |n| <= max_mode (each mode
+        |c_mn| = amplitude); a band-limited, smooth seed for runs and tests."""
+        if not 1 <= max_mode <= min(self.Mx, self.My):
+            raise ParameterError(f"max_mode={max_mode}: must be in [1, {min(self.Mx, self.My)}]")
+        rng = np.random.default_rng(seed)
+        S = self.base_state()
+        for m in range(max_mode + 1):
+            for n in range(-max_mode, max_mode + 1):
+                if m == 0 and n <= 0:
+                    continue
+                S += self.mode_state(m, n, [amplitude * np.exp(2j * np.pi * rng.random()), 0, 0, 0])
+        return S
+
+    def wavevector_y(self, s: float) -> np.ndarray:
+        """Lab k_y of every band label at frame time s: k_n - eps s k_m, shape (2My+1, Mx+1)."""
+        return self.ky[:, None] - self.eps * s * self.kx[None, :]
+
+    def remap(self, S: np.ndarray) -> np.ndarray:
+        """Relabel (m, n) -> (m, n - m) at s = t_r/2 (then s = -t_r/2); modes leaving the band are dropped."""
+        out = np.zeros_like(S)
+        rows = S.shape[-2]
+        for m in range(self.Mx + 1):
+            out[..., : rows - m, m] = S[..., m:, m]
+        return out
+
+    # -- right-hand side -------------------------------------------------------------------------------
+    def rhs(self, S: np.ndarray, s: float, check: bool = False) -> np.ndarray:
+        """d S / ds in the sheared frame at frame time s (Eqs. (1)-(6)); ``check`` raises on unphysical fields."""
+        eps = self.eps
+        ikx = 1j * self.kx
+        iky = 1j * self.wavevector_y(s)
+        f = self._irfft(np.concatenate([S, ikx * S, iky * S]))
+        nu, up, w, th, nux, upx, wx, thx, nuy, upy, wy, thy = f
+        if check and not (th.min() > 0.0 and nu.min() > 0.0 and nu.max() < self.nu_limit):
+            raise _Unphysical(self.physical_message(nu, th))
+        tr = transport(nu, self.e, self.delta)
+        sq = np.sqrt(th)
+        es = tr["eta"] * sq
+        gxy = eps + upy
+        div = upx + wy
+        iso = tr["p"] * th - tr["xi"] * sq * div
+        half = 0.5 * es * (upx - wy)  # eta theta^(1/2) e_xx, e_yy = -e_xx
+        pxx, pyy = iso - half, iso + half
+        pxy = -0.5 * es * (gxy + wx)
+        lt = tr["lambda"] * th
+        qx = -sq * (tr["kappa"] * thx + lt * nux)
+        qy = -sq * (tr["kappa"] * thy + lt * nuy)
+        F = self._rfft(np.stack([nu * up, nu * w, pxx, pxy, pyy, qx, qy]))
+        out = np.empty_like(S)
+        out[0] = -(ikx * F[0] + iky * F[1])
+        D = self._irfft(np.stack([ikx * F[2] + iky * F[3], ikx * F[3] + iky * F[4], ikx * F[5] + iky * F[6]]))
+        inv = 1.0 / nu
+        r_u = -(up * upx + w * gxy) - D[0] * inv
+        r_w = -(up * wx + w * wy) - D[1] * inv
+        pgv = pxx * upx + pxy * (gxy + wx) + pyy * wy
+        chi = self.ce * nu * nu * tr["g"] * sq * (4.0 * th - 3.0 * SQPI2 * sq * div)
+        r_t = -(up * thx + w * thy) - 2.0 * inv * (pgv + D[2] + chi)
+        out[1:] = self._rfft(np.stack([r_u, r_w, r_t]))
+        return out
+
+    def physical_message(self, nu: np.ndarray, th: np.ndarray) -> str:
+        """Why fields are unphysical ('' if they are not)."""
+        if not (np.all(np.isfinite(nu)) and np.all(np.isfinite(th))):
+            return "non-finite field values"
+        parts = []
+        if th.min() <= 0.0:
+            parts.append(f"theta reached {th.min():.3g} <= 0")
+        if nu.min() <= 0.0:
+            parts.append(f"nu reached {nu.min():.3g} <= 0")
+        if nu.max() >= self.nu_limit:
+            what = "validity limit of g(nu), Eq. (7)" if self.nu_limit == NU_MAX else "nu_limit"
+            parts.append(f"nu reached {nu.max():.4g} >= {self.nu_limit:g} ({what})")
+        return ", ".join(parts)
+
+    def resolution_message(self, S: np.ndarray) -> str:
+        """Under-resolution: the outer third of the band (|n| > 2My/3 or m > 2Mx/3) holds more than
+        resolution_tol of the largest non-mean coefficient ('' if resolved or the check is off)."""
+        tol = self.params.resolution_tol
+        if tol is None:
+            return ""
+        a = np.abs(S).max(axis=0)
+        a[self.My, 0] = 0.0
+        outer = (np.abs(self.n)[:, None] > (2 * self.My) // 3) | (self.m[None, :] > (2 * self.Mx) // 3)
+        big = a.max()
+        if big > 0.0 and a[outer].max() > tol * big:
+            return (
+                f"under-resolved: the outer third of the band holds {a[outer].max() / big:.2e} of the largest mode "
+                f"(> resolution_tol={tol:g}); increase Nx, Ny"
+            )
+        return ""
+
+    # -- diagnostics -----------------------------------------------------------------------------------
+    def mass(self, S: np.ndarray) -> float:
+        """Total mass int nu dx dy (units m)."""
+        return float(S[0, self.My, 0].real * self.Lx * self.Ly)
+
+    def density_profile(self, S: np.ndarray) -> np.ndarray:
+        """x-averaged density <nu>_x (y_j), shape (Ny,) (the same in the sheared and the lab frame)."""
+        return np.real(np.exp(1j * self.y[:, None] * self.ky[None, :]) @ S[0, :, 0])
+
+    def x_variance(self, S: np.ndarray) -> np.ndarray:
+        """<(nu - <nu>_x)^2>_x (y_j), shape (Ny,) (Parseval on every row; the same in both frames)."""
+        rows = np.exp(1j * self.y[:, None] * self.ky[None, :]) @ S[0]  # (Ny, Mx+1): x-spectra of the rows
+        return 2.0 * np.sum(np.abs(rows[:, 1:]) ** 2, axis=1)
+
+    # -- linearisation ---------------------------------------------------------------------------------
+    def _linear_constants(self) -> dict:
+        nu0, th0, eps = self.nu0, self.theta0, self.eps
+        tr = transport(nu0, self.e, self.delta)
+        dtr = transport_derivatives(nu0, self.e, self.delta)
+        s0 = math.sqrt(th0)
+        G = nu0 * nu0 * tr["g"]
+        c = {
+            "pp": dtr["p"] * th0,
+            "p": tr["p"],
+            "xs": tr["xi"] * s0,
+            "es": tr["eta"] * s0,
+            "ed": 0.5 * eps * dtr["eta"] * s0,
+            "et": 0.25 * eps * tr["eta"] / s0,
+            "lam": tr["lambda"] * th0 * s0,
+            "kap": tr["kappa"] * s0,
+        }
+        c["A"] = -tr["p"] * th0 + 3.0 * self.ce * SQPI2 * G * th0
+        c["Tn"] = eps * (-c["ed"]) + 4.0 * self.ce * dtr["nu2g"] * th0 * s0
+        c["TT"] = eps * (-c["et"]) + 6.0 * self.ce * G * s0
+        return c
+
+    def real_block(self, kx: np.ndarray, ky: np.ndarray) -> np.ndarray:
+        """L'(K) = D^-1 L(K) D, D = diag(1, i, i, 1): the real form of the 4x4 linearisation at phi_0 of a mode
+        of lab wavevector K = (kx, ky), shape kx.shape + (4, 4) (broadcast)."""
+        c, nu0, eps = self._lin, self.nu0, self.eps
+        kx, ky = np.broadcast_arrays(np.asarray(kx, float), np.asarray(ky, float))
+        zero = np.zeros(kx.shape)
+        K2 = kx * kx + ky * ky
+        hp, hm = c["xs"] + 0.5 * c["es"], c["xs"] - 0.5 * c["es"]
+        rxx = (c["pp"] + zero, hp * kx, hm * ky, c["p"] + zero)
+        ryy = (c["pp"] + zero, hm * kx, hp * ky, c["p"] + zero)
+        rxy = (-c["ed"] + zero, 0.5 * c["es"] * ky, 0.5 * c["es"] * kx, -c["et"] + zero)
+        J = np.zeros(kx.shape + (4, 4))
+        J[..., 0, 1] = nu0 * kx
+        J[..., 0, 2] = nu0 * ky
+        for j in range(4):
+            J[..., 1, j] = -(kx * rxx[j] + ky * rxy[j]) / nu0
+            J[..., 2, j] = -(kx * rxy[j] + ky * ryy[j]) / nu0
+        J[..., 1, 2] -= eps
+        f = -2.0 / nu0
+        J[..., 3, 0] = f * (c["Tn"] + K2 * c["lam"])
+        J[..., 3, 1] = f * (c["A"] * kx + eps * c["es"] * ky)
+        J[..., 3, 2] = f * (c["A"] * ky + eps * c["es"] * kx)
+        J[..., 3, 3] = f * (c["TT"] + K2 * c["kap"])
+        return J
+
+    def linear_block(self, kx: np.ndarray | float, ky: np.ndarray | float) -> np.ndarray:
+        """4x4 complex L(K): d c/ds = L(K(s)) c for a small disturbance c exp(i K.r) + c.c. at phi_0, written
+        out by hand from Eqs. (1)-(6) (components (nu, u', w, theta))."""
+        d = np.array([1.0, 1j, 1j, 1.0])
+        return self.real_block(kx, ky) * d[:, None] / d[None, :]
+
+    def band_blocks(self, s: float) -> np.ndarray:
+        """Real blocks L'(K(s)) of every band label, shape (2My+1, Mx+1, 4, 4)."""
+        return self.real_block(np.broadcast_to(self.kx[None, :], self.band_shape), self.wavevector_y(s))
+
+
+# ----------------------------------------------------------------------------------------------------
+# Exponential RK4
+# ----------------------------------------------------------------------------------------------------
+_HORNER = 10  # Taylor degree of phi_3 on h L / 2^j with |h L / 2^j| <= 1/2: truncation < 1e-15
+
+
+def phi_functions(A: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(exp(A/2), phi_1(A/2), exp(A), phi_1(A), phi_2(A), phi_3(A)) for a stack of real square matrices.
+
+    phi_3 of X = A / 2^j (infinity norm <= 1/2) by Horner's rule, phi_2, phi_1, exp from phi_k = I/k! + X phi_(k+1);
+    then j doublings phi_k(2X) = 2^-k [exp(X) phi_k(X) + sum_(l=1..k) phi_l(X) / (k-l)!]."""
+    n = A.shape[-1]
+    eye = np.eye(n)
+    nrm = float(np.abs(A).sum(axis=-1).max()) if A.size else 0.0
+    j = max(1, math.ceil(math.log2(2.0 * nrm))) if nrm > 0.25 else 1
+    X = A / 2.0**j
+    P = eye / math.factorial(_HORNER + 3) + 0.0 * X
+    for q in range(_HORNER - 1, -1, -1):
+        P = X @ P + eye / math.factorial(q + 3)
+    p3 = P
+    p2 = X @ p3 + eye / 2.0
+    p1 = X @ p2 + eye
+    E = X @ p1 + eye
+    half = None
+    for level in range(j):
+        if level == j - 1:
+            half = (E, p1)
+        Z = E @ np.concatenate([E, p1, p2, p3], axis=-1)
+        E, p1, p2, p3 = (
+            Z[..., :n],
+            0.5 * (Z[..., n : 2 * n] + p1),
+            0.25 * (Z[..., 2 * n : 3 * n] + p1 + p2),
+            0.125 * (Z[..., 3 * n :] + 0.5 * p1 + p2 + p3),
+        )
+    return half[0], half[1], E, p1, p2, p3
+
+
+class ETDRK4:
+    """Exponential RK4 (Cox & Matthews 2002) in the sheared frame with remaps, for ``Hydro2D``.
+
+    One step from frame time s over h: L = L(K(s + h/2)) per mode (real form), u = S - phi_0,
+    N(u, s) = F(phi_0 + u, s) - L u, and
+        a = E2 u + Q N(u, s),    b = E2 u + Q N(a, s + h/2),    c = E2 a + Q (2 N(b, s + h/2) - N(u, s)),
+        u' = E u + f1 N(u, s) + f2 (N(a) + N(b)) + f3 N(c, s + h),
+    E = exp(hL), E2 = exp(hL/2), Q = h/2 phi_1(hL/2), f1 = h (phi_1 - 3 phi_2 + 4 phi_3), f2 = h (2 phi_2 - 4 phi_3),
+    f3 = h (4 phi_3 - phi_2).  The mean density coefficient is carried unchanged (its right-hand side is
+    exactly zero), so the mass is conserved bit for bit.
+    """
+
+    def __init__(self, model: Hydro2D, S: np.ndarray, t: float = 0.0, dt: float | None = None):
+        self.model = model
+        self.dt = float(model.params.dt if dt is None else finite_real("dt", dt))
+        if self.dt <= 0.0:
+            raise ParameterError(f"dt={self.dt:g}: must be > 0")
+        self.S0 = model.base_state()
+        self._d = np.array([1.0, -1j, -1j, 1.0])[:, None]  # u -> D^-1 u
+        self.set_state({"S": S, "t": t, "step": 0, "remaps": round(t / model.t_r)})
+
+    # -- state -----------------------------------------------------------------------------------------
+    def state(self) -> dict:
+        """Everything needed to resume bit-identically: band state, time, step count, number of remaps."""
+        return {"S": self.S.copy(), "t": self.t, "step": self.steps, "remaps": self.remaps}
+
+    def set_state(self, st: dict) -> None:
+        S = np.array(st["S"], complex)
+        if S.shape != (4,) + self.model.band_shape:
+            raise ParameterError(f"state S: shape {S.shape} must be {(4,) + self.model.band_shape}")
+        self.S, self.t = S, float(st["t"])
+        self.steps, self.remaps = int(st["step"]), int(st["remaps"])
+
+    @property
+    def s(self) -> float:
+        """Frame time, t - remaps * t_r, in [-t_r/2, t_r/2]."""
+        return self.t - self.remaps * self.model.t_r
+
+    # -- one step --------------------------------------------------------------------------------------
+    def _pair(self, v: np.ndarray) -> np.ndarray:
+        """Complex band vector (4, ...) -> real pairs (modes, 4, 2) in the basis where L is real."""
+        w = (v * self._d.reshape((4,) + (1,) * (v.ndim - 1))).reshape(4, -1)
+        return np.stack([w.real.T, w.imag.T], axis=-1)
+
+    def _unpair(self, P: np.ndarray) -> np.ndarray:
+        w = (P[..., 0] + 1j * P[..., 1]).T / self._d
+        return w.reshape((4,) + self.model.band_shape)
+
+    def _N(self, U: np.ndarray, s: float, L: np.ndarray, check: bool = False) -> np.ndarray:
+        F = self.model.rhs(self.S0 + self._unpair(U), s, check=check)
+        return self._pair(F) - L @ U
+
+    def _step(self, h: float) -> None:
+        s = self.s
+        L = self.model.band_blocks(s + 0.5 * h).reshape(-1, 4, 4)
+        E2, q1, E, p1, p2, p3 = phi_functions(h * L)
+        Q = 0.5 * h * q1
+        f1, f2, f3 = h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3), h * (4.0 * p3 - p2)
+        U = self._pair(self.S - self.S0)
+        Nu = self._N(U, s, L, check=True)
+        E2u = E2 @ U
+        a = E2u + Q @ Nu
+        Na = self._N(a, s + 0.5 * h, L)
+        b = E2u + Q @ Na
+        Nb = self._N(b, s + 0.5 * h, L)
+        c = E2 @ a + Q @ (2.0 * Nb - Nu)
+        Nc = self._N(c, s + h, L)
+        new = E @ U + f1 @ Nu + f2 @ (Na + Nb) + f3 @ Nc
+        mean = self.S[0, self.model.My, 0]
+        self.S = self.S0 + self._unpair(new)
+        self.S[0, self.model.My, 0] = mean
+
+    # -- advancing -------------------------------------------------------------------------------------
+    def advance(self, t_end: float) -> None:
+        """Step to t_end (>= t) with steps <= dt, landing exactly on every remap time (j + 1/2) t_r and on t_end.
+        Raises BlowUp (step, time) if the fields leave the physical domain."""
+        t_end = finite_real("t_end", t_end)
+        if t_end < self.t:
+            raise ParameterError(f"t_end={t_end:g}: must be >= the current time {self.t:g}")
+        if (t_end - self.t) / self.dt > MAX_STEPS:
+            raise ParameterError(f"t_end={t_end:g}: more than {MAX_STEPS:.0e} steps of dt={self.dt:g} in one advance")
+        t_r = self.model.t_r
+        while self.t < t_end:
+            t_remap = (self.remaps + 0.5) * t_r
+            b = min(t_end, t_remap)
+            a = self.t
+            n = max(1, math.ceil((b - a) / self.dt - 1e-9))
+            h = (b - a) / n
+            for i in range(n):
+                try:
+                    self._step(h)
+                except _Unphysical as exc:
+                    raise BlowUp(f"blow-up at t={self.t:.6g} (step {self.steps}): {exc}", self.steps, self.t) from None
+                self.steps += 1
+                self.t = a + (i + 1) * h if i < n - 1 else b
+            if self.t >= t_remap:
+                self.S = self.model.remap(self.S)
+                self.remaps += 1
+
+
+def run(
+    integrator: ETDRK4,
+    times: Iterable[float],
+    callback: Callable[[float, np.ndarray], None] | None = None,
+) -> ETDRK4:
+    """Advance to every output time (increasing, >= the current time) and call ``callback(t, fields)`` with the
+    lab-frame fields (4, Ny, Nx) (nu, u', w, theta) at each.  The fields and the resolution are checked at every
+    output; a failure raises BlowUp whose ``partial`` is the integrator state at the last good output."""
+    model = integrator.model
+    last_good = integrator.state()
+    for T in times:
+        try:
+            integrator.advance(T)
+        except BlowUp as exc:
+            exc.partial = last_good
+            raise
+        fields = model.to_lab(integrator.S, integrator.s)
+        msg = model.physical_message(fields[0], fields[3]) or model.resolution_message(integrator.S)
+        if msg:
+            raise BlowUp(f"at t={integrator.t:.6g}: {msg}", integrator.steps, integrator.t, last_good)
+        last_good = integrator.state()
+        if callback is not None:
+            callback(integrator.t, fields)
+    return integrator
