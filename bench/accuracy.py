@@ -374,8 +374,10 @@ def _snapshot_diffs(s2: dict, s1: dict) -> list:
 
 
 def shortened_scene(name: str, **changes) -> Scene:
-    """A paper scene on a small grid for tests (validated)."""
+    """A scene of scenes/ with fields replaced (snapshots past a shortened tau_end dropped), validated."""
     sc = load(SOURCE_ROOT / "scenes" / f"{name}.toml")
+    tau_end = changes.get("tau_end", sc.tau_end)
+    changes.setdefault("snapshots", tuple(t for t in sc.snapshots if t <= tau_end))
     return with_overrides(sc, **changes)
 
 

@@ -1,44 +1,29 @@
-"""`shearband bench [--quick] [--json] [--out DIR]`: speed against accuracy, measured in one process.
-
-What it measures (all in one run, side by side, so that the ratios hold on a busy machine):
+"""Speed and stability of the paper's scheme, measured side by side in one process (bench/suite.py runs them).
 
 1. Speed (`speed`): seconds per RK4 step of the generated Cython kernel (the AVX2 build where the CPU has
    it; the headline variant quintic2d, Eq. (17), with time-dependent D1(tau), D2(tau)), of the package's
    numpy reference of the same scheme (solver/reference.py) and of py-pde (optional: `pip install
    'shearband[bench]'`; its own RK4 driver around a custom numba right-hand side that implements the same
-   stencils (18)-(20) and the same closed-form D1(tau), D2(tau), so nothing is approximated), at
-   n = 64, 100, 256, 512. Implementations run interleaved, repetition by repetition, and the minimum over
-   repetitions is reported (the least-disturbed one); every implementation is checked against the kernel
-   after the same steps from the same data (`max_rel_diff_vs_kernel`). Grid-point-stage updates per
-   second = 4 n^2 / (seconds per step).
+   stencils (18)-(20) and the same H1-H3 closure, so nothing is approximated), at n = 64, 100, 256, 512.
+   Implementations run interleaved, repetition by repetition, and the minimum over repetitions is reported
+   (the least-disturbed one); every implementation is checked against the kernel after the same steps from
+   the same data (`max_rel_diff_vs_kernel`). Grid-point-stage updates per second = 4 n^2 / (s per step).
 2. Roofline (`roofline`): flops and bytes per point per stage as derive/codegen.py counted them in the
    point loop it printed (exported in the kernels as COUNTS: every +, -, *, / on doubles is one flop,
    index arithmetic excluded; bytes = 16 B per complex grid array read and per array written in the stage
-   pass, the compulsory traffic, no write-allocate), the
-   machine's streaming bandwidth measured in the same run at the kernel's own footprint (4 complex n x n
-   arrays; the best of numpy's add, copy and scale, per-call overhead subtracted) and its flop rate (one-thread
-   dgemm). Fraction = achieved / min(peak flops, intensity x bandwidth).
+   pass, the compulsory traffic, no write-allocate), the machine's streaming bandwidth measured in the same
+   run at the kernel's own footprint (4 complex n x n arrays; the best of numpy's add, copy and scale,
+   per-call overhead subtracted) and its flop rate (one-thread dgemm). Fraction = achieved / min(peak flops,
+   intensity x bandwidth).
 3. Stability (`stability`): the stepper's linear RK4 bound (solver/stepper.py `stability`, reused)
    predicted over grid sizes for the paper's nu0 = 0.20 coefficients, and the bound observed by
    bisection on dtau with the stepper's blow-up detection (see `observed_dtau_max`).
-4. Work-precision (`work_precision`, full run only): error at tau = 1.35 against a converged reference
-   against wall time, for the paper's scheme (kernel) at several dtau and n, the numpy reference, py-pde,
-   and the pseudo-spectral integrating-factor RK4 of solver/spectral.py; convergence orders.
-5. The 2D -> 1D switch of solver/runner.py on the paper scenes: time saved and error introduced.
-
-`--quick` measures only n = 100 (kernel and numpy; py-pde is skipped because numba compiles for
-10-20 s) and the paper-setting stability bound, prints the result and writes nothing. The full run
-writes bench/results.json, bench/report.md and the PNG charts bench/*.png. SHEARBAND_BENCH_TINY=1
-shrinks --quick further (n = 32, a few steps) for the test suite; the keys are the same.
 """
 
 from __future__ import annotations
 
 import ctypes
-import json
 import math
-import os
-import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -58,14 +43,6 @@ SIZES = (64, 100, 256, 512)
 PAPER_N, PAPER_DTAU, TAU_CHECK = 100, 1e-4, 1.35
 PAPER_INITIAL = InitialSpec(kind="random-sines", amplitude=0.01, seed=20120516, modes=16, max_wavenumber=10)
 SOURCE_ROOT = Path(__file__).resolve().parent.parent
-QUICK_KEYS = (
-    "kernel_us_per_step_100",
-    "numpy_us_per_step_100",
-    "speedup_vs_numpy",
-    "roofline_fraction",
-    "dtau_max_predicted",
-    "dtau_max_observed",
-)
 
 
 class BenchError(ValueError):
@@ -537,109 +514,3 @@ def stability_study(sizes=(16, 32, 64, 100, 128, 256, 512), quick: bool = False,
         "rows": rows,
         "method": observed_dtau_max.__doc__.strip().splitlines()[0],
     }
-
-
-# --- the CLI ------------------------------------------------------------------------------------------------
-def quick(tiny: bool = False, log=print) -> dict:
-    """The quick figures: n = 100 kernel against numpy, roofline, the paper-setting dtau bound."""
-    n = 32 if tiny else PAPER_N
-    sp = speed(sizes=(n,), target_s=0.005 if tiny else 0.15, repeats=2 if tiny else 9, with_pypde=False, log=log)
-    row = sp["rows"][0]
-    st = stability_study(sizes=(n,), quick=True, log=log)["rows"][0]
-    k, npy = row["impls"]["kernel"], row["impls"]["numpy"]
-    return {
-        "n": n,
-        "tiny": tiny,
-        "kernel_us_per_step_100": k["us_per_step"],
-        "numpy_us_per_step_100": npy["us_per_step"],
-        "speedup_vs_numpy": npy["s_per_step"] / k["s_per_step"],
-        "roofline_fraction": row["roofline_fraction"],
-        "bandwidth_fraction": row["bandwidth_fraction"],
-        "dtau_max_predicted": st["predicted"],
-        "dtau_max_observed": st["observed_frozen"],
-        "dtau_max_after_D1_decay": st["predicted_after_D1_decay"],
-        "paper_dtau_inside_bound": st["paper_dtau_inside"],
-        "numpy_max_rel_diff_vs_kernel": npy["max_rel_diff_vs_kernel"],
-        "kernel": k["label"],
-        "case": sp["case"],
-        "pypde": "skipped in --quick (numba compiles for 10-20 s); see `make bench`",
-    }
-
-
-def full(out: Path, log=print) -> dict:
-    from . import accuracy as bench_accuracy
-
-    t0 = time.perf_counter()
-    res: dict = {"format": "shearband-bench/1", "machine": machine_info()}
-    log("speed (side by side):")
-    res["speed"] = speed(log=log)
-    log("stability (predicted against observed):")
-    res["stability"] = stability_study(log=log)
-    log("work-precision:")
-    res["work_precision"] = bench_accuracy.work_precision(log=log)
-    res["spectral_profile"] = bench_accuracy.spectral_profile()
-    log("2D -> 1D switch on the paper scenes:")
-    res["switch"] = bench_accuracy.switch_study(log=log)
-    res["wall_time_s"] = time.perf_counter() - t0
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
-    from . import report as bench_report
-
-    res["charts"] = [str(p) for p in bench_report.charts(res, out)]
-    (out / "report.md").write_text(bench_report.report(res))
-    (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
-    return res
-
-
-def machine_info() -> dict:
-    import platform
-
-    load = os.getloadavg() if hasattr(os, "getloadavg") else None
-    return {
-        "cpu": platform.processor() or platform.machine(),
-        "cores": os.cpu_count(),
-        "loadavg_at_start": list(load) if load else None,
-        "kernel_builds": kernels.available(),
-        "numpy": np.__version__,
-        "python": sys.version.split()[0],
-    }
-
-
-def _clean(x):
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return str(x)
-    return x
-
-
-def cli(args) -> None:
-    """`shearband bench`: one-line error and exit 2 on bad input."""
-
-    def fail(msg: str) -> None:
-        print(f"shearband bench: error: {msg}", file=sys.stderr)
-        raise SystemExit(2)
-
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        fail(f"--out {str(out)!r} exists and is not a directory")
-    log = (lambda m: print(m, file=sys.stderr)) if args.json else print
-    try:
-        if args.quick:
-            tiny = os.environ.get("SHEARBAND_BENCH_TINY", "") not in ("", "0")
-            res = quick(tiny=tiny, log=log)
-        else:
-            res = full(out, log=log)
-    except (BenchError, kernels.KernelError) as exc:
-        fail(str(exc))
-    if args.json:
-        print(json.dumps(_clean(res if args.quick else {k: res[k] for k in res if k != "work_precision"}), indent=1))
-    elif args.quick:
-        for k, v in res.items():
-            print(f"{k:<30s} {v:.6g}" if isinstance(v, float) else f"{k:<30s} {v}")
-    else:
-        print(f"wrote {out / 'results.json'}, {out / 'report.md'} and {len(res.get('charts', []))} charts in {out}")

@@ -153,7 +153,7 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     """`shearband bench [--quick] [--json] [--out DIR]` (solver/bench.py)."""
 
     def bench(args: argparse.Namespace) -> None:
-        from shearband.bench import speed as b
+        from shearband.bench import suite as b
 
         b.cli(args)
 

@@ -87,8 +87,9 @@ class HybridClosure(Closure):
     D2_0: float
 
     @classmethod
-    def derived(cls, nu0: float, theta0: float, eps: float, path: Path = HYBRID_JSON) -> HybridClosure:
-        """The row of generated/hybrid.json at (nu0, theta0); TableError if there is none."""
+    def derived(cls, nu0: float, theta0: float, eps: float, path: Path | None = None) -> HybridClosure:
+        """The row of generated/hybrid.json (or `path`) at (nu0, theta0); TableError if there is none."""
+        path = HYBRID_JSON if path is None else path
         if not path.exists():
             raise TableError(f"{path.name} not found in generated/: run `make derive`")
         doc = json.loads(path.read_text())

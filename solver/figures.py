@@ -98,7 +98,7 @@ def _save(fig: plt.Figure, path: Path) -> Path:
 def _maps(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path:
     sym = amplitude_symbol(s)
     k = len(data)
-    fig, axes = plt.subplots(1, k, figsize=(3.9 * k + 0.6, 4.9), squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(1, k, figsize=(4.5 * k + 0.6, 4.9), squeeze=False, layout="constrained")
     ext = s["scene"]["grid"]["extent"] / 2
     for ax, d, e in zip(axes[0], data, entries, strict=True):
         A = np.abs(d["A"])

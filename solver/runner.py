@@ -438,23 +438,27 @@ def run_scene(
         if mode == "resume":
             _resume_check(rd.path, scene)
         run = Run(scene, res, rd.path, stab, switch_tol, which, progress)
-        if mode == "resume":
-            run.summary = output.read_summary(rd.path)
-            run.restore()
-            run.summary["status"] = "running"
-            run.summary.setdefault("resumed", []).append(provenance.now())
-        else:
-            output.write_json(rd.path / MARKER, {"format": "shearband-run-description/1", "scene": description(scene),
-                                                 "overrides": dict(scene.overrides), "force": force})  # fmt: skip
-            run.summary = run.new_summary(argv)
-            run.snapshot("initial")
-            run.record_series()
-            run.checkpoint()
-            run.write_summary()
-        if out is None:
-            _point_latest(rd.path)
         try:
+            if mode == "resume":
+                run.summary = output.read_summary(rd.path)
+                run.restore()
+                run.summary["status"] = "running"
+                run.summary.setdefault("resumed", []).append(provenance.now())
+            else:
+                output.write_json(rd.path / MARKER, {"format": "shearband-run-description/1",
+                                                     "scene": description(scene), "overrides": dict(scene.overrides),
+                                                     "force": force})  # fmt: skip
+                run.summary = run.new_summary(argv)
+                run.snapshot("initial")
+                run.record_series()
+                run.checkpoint()
+                run.write_summary()
+            if out is None:
+                _point_latest(rd.path)
             status = run.loop(stop)
+            extra = {"exit_status": stop.exit_status, "signal": stop.name} if status == "interrupted" else None
+            run.progress.close()
+            summary = run.finish(status, figures, extra)
         except BlowUp as exc:
             run.progress.close()
             run.finish("blown-up", figures, {"blow_up": {"step": exc.step, "tau": exc.time, "message": str(exc)}})
@@ -463,19 +467,22 @@ def run_scene(
             run.progress.close()
             _fail(run, exc)
             raise
-        run.progress.close()
-        extra = {"exit_status": stop.exit_status, "signal": stop.name} if status == "interrupted" else None
-        summary = run.finish(status, figures, extra)
     if log:
         log(f"{scene.name}: {status} at tau = {run.method.tau:.6g} after {run.method.steps} steps"
             f" ({run.wall:.2f} s of stepping); outputs in {rd.path}")  # fmt: skip
     return summary
 
 
+def write_failure(exc: OSError) -> str:
+    """One line: what failed to be written and why."""
+    return f"{exc.strerror or exc}" + (f" ({exc.filename})" if exc.filename else "")
+
+
 def _fail(run: Run, exc: OSError) -> None:
     """Status failed with the one-line reason, if the summary can still be written."""
-    run.summary.update({"status": "failed", "failure": f"{exc.strerror or exc} ({exc.filename or 'a run file'})",
-                        "finished": provenance.now()})  # fmt: skip
+    if not run.summary:
+        return
+    run.summary.update({"status": "failed", "failure": write_failure(exc), "finished": provenance.now()})
     try:
         run.write_summary()
     except OSError:
@@ -519,7 +526,7 @@ def cli(args) -> int:
     except BlowUp as exc:
         return fail(1, str(exc))
     except OSError as exc:
-        return fail(1, f"write failed: {exc.strerror or exc} ({exc.filename or 'a run file'})")
+        return fail(1, f"write failed: {write_failure(exc)}")
     for note in s.get("notes", []):
         print(f"  note: {note}")
     if s["status"] == "interrupted":

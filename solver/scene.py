@@ -36,6 +36,7 @@ SETTABLE = (
     "time.tolerance",
     "time.tau_end",
     "time.dtau",
+    "time.snapshots",
     "time.checkpoint_every_s",
     "time.checkpoint_every_tau",
     "initial.kind",
@@ -266,6 +267,11 @@ def _parse_value(key: str, text: str) -> object:
             raise SceneError(f"--set {key}: want an integer, got {text!r}") from None
     if key in _TEXT_KEYS:
         return text
+    if key == "time.snapshots":  # comma-separated times, empty for none
+        try:
+            return [float(x) for x in text.split(",") if x.strip()]
+        except ValueError:
+            raise SceneError(f"--set {key}: want comma-separated numbers, got {text!r}") from None
     if key in ("coefficients.D1", "coefficients.D2") and text == "derived":
         return text
     try:

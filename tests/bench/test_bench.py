@@ -5,7 +5,6 @@ No test asserts a wall-clock time."""
 
 import json
 import os
-import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -14,8 +13,10 @@ import numpy as np
 import pytest
 
 from shearband.bench import speed as bench
+from shearband.bench import suite
+from shearband.derive import codegen
 from shearband.solver import spectral
-from shearband.solver.coefficients import ConstantD12
+from shearband.solver.closure import ConstantClosure
 from shearband.solver.initial import initial_field
 
 VARIANTS = ("cubic2d", "quintic2d", "cubic1d", "quintic1d")
@@ -39,37 +40,24 @@ def test_counts_from_the_generated_code():
     assert one["stages"]["mid"]["element_loads"] == 6 + 4
 
 
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_cubic_kernels_never_touch_quintic_terms(variant):
-    """The cubic variants' point loops and loop invariants read neither gamma_bar nor eps (they take the
-    argument only for a uniform signature); the quintic ones do."""
-    src = bench.generated_source()
-    for kind in ("rhs", "first", "mid", "last"):
-        row = re.search(
-            rf"^cdef inline \w+ _row_{kind}_{variant}\((.*?)\) noexcept nogil:(.*?)^cdef ", src, re.M | re.S
-        )
-        grid = re.search(rf"^cdef \w+ _{kind}_{variant}\(.*?\"\"\"\n(.*?)^(?:cdef|def|\n\n)", src, re.M | re.S)
-        assert row and grid
-        used = row.group(1) + row.group(2) + grid.group(1)
-        if variant.startswith("cubic"):
-            assert "gamma_bar" not in used and not re.search(r"\beps\b", used), (variant, kind)
-        else:
-            assert re.search(r"gamma_bar\*eps|eps\*gamma_bar", grid.group(1)), (variant, kind)
+def test_the_benchmark_reads_the_counts_the_generator_printed():
+    for variant in VARIANTS:
+        assert bench.step_counts(variant)["stages"] == {k: codegen.stage_counts(variant, k) for k in ("first", "mid",
+                                                                                                      "last")}
 
 
 def test_stepper_zeroes_gamma_for_cubic_scenes():
-    st = bench.scene_case("paper-supercritical")[1].stepper(np.zeros((4, 4), complex), 1e-4, 4)
-    assert st.variant == "cubic2d" and st.gamma_bar == 0.0
+    st = bench.make_stepper(bench.scene_case("paper-supercritical")[1], np.zeros((4, 4), complex), 1e-4)
+    assert st.variant == "cubic2d" and st._args()[1] == 0.0
 
 
 @pytest.mark.parametrize("n", [8, 12, 16])
 def test_predicted_bound_within_5_percent_of_bisection(n):
     """Paper nu0 = 0.20 coefficients with D1 frozen at D1_0, and a mixed term D2 = 0.15 (the derived D2 is 0)."""
     case = bench.scene_case("paper-supercritical")[1]
-    d0 = case.d12(0.0)
-    d12 = ConstantD12(float(d0[0]), 0.15)
-    case = replace(case, d12=d12)
-    pred = case.bound(n, 1e-4, 1.0).dtau_max
+    d0 = case.closure(0.0)
+    case = replace(case, closure=ConstantClosure(float(d0[0]), 0.15))
+    pred = bench.bound(case, n, 1e-4, 1.0).dtau_max
     obs = bench.observed_dtau_max(case, n, pred, rel_tol=5e-3)
     assert abs(obs / pred - 1) < 0.05, (pred, obs)
     assert obs >= pred * 0.999  # the bound is not optimistic
@@ -77,7 +65,7 @@ def test_predicted_bound_within_5_percent_of_bisection(n):
 
 def test_paper_setting_is_inside_the_bound():
     case = bench.scene_case("paper-supercritical")[1]
-    rep = case.bound(100, 1e-4, 1.35)
+    rep = bench.bound(case, 100, 1e-4, 1.35)
     assert rep.ok and 2.4e-4 < rep.dtau_max < 2.5e-4 and rep.tau_at == 0.0
 
 
@@ -85,10 +73,10 @@ def test_paper_setting_is_inside_the_bound():
 def same_scheme():
     """The headline case (quintic2d, time-dependent D1, D2 != 0) on a 16 x 12 grid, 60 steps of every
     implementation from the same data."""
-    case = bench.speed_case()
+    _, case = bench.speed_case()
     A0 = np.ascontiguousarray(initial_field(bench.PAPER_INITIAL, 16, 2)[:, :12])  # non-square
     A0 = A0 + 0.02 * np.exp(1j * np.arange(A0.size).reshape(A0.shape))  # every mode, a complex field
-    dtau = 0.5 * case.bound(16, 1e-4, 0.01).dtau_max
+    dtau = 0.5 * bench.bound(case, 16, 1e-4, 0.01).dtau_max
     return case, A0, dtau
 
 
@@ -114,8 +102,7 @@ def test_spectral_method_converges_at_fourth_order_on_the_paper_scene():
     A0 = initial_field(replace(sc.initial, max_wavenumber=5), 16, 2)
 
     def run(dt):
-        s = spectral.IFRK4(A0, dt, case.model, 2, case.sigma_c, case.D, case.beta_bar, case.gamma_bar, case.eps,
-                           case.d12)  # fmt: skip
+        s = spectral.IFRK4(A0, dt, case)
         s.advance_graded(0.3, dt, tau_ramp=0.3)
         return s.A
 
@@ -135,7 +122,7 @@ def test_bench_quick_json_answers_with_the_keys():
     out = _bench_cli("--quick", "--json", env={"SHEARBAND_BENCH_TINY": "1"})
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
-    for k in bench.QUICK_KEYS:
+    for k in suite.QUICK_KEYS:
         assert isinstance(data[k], float) and np.isfinite(data[k]) and data[k] > 0, k
     assert data["tiny"] and data["numpy_max_rel_diff_vs_kernel"] < 1e-13
     assert abs(data["dtau_max_observed"] / data["dtau_max_predicted"] - 1) < 0.05

@@ -22,7 +22,6 @@ Spectrum found at kx = 0 (layering modes), documented and pinned below:
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 

@@ -60,12 +60,16 @@ def test_granular_expansion_satisfies_each_orders_solvability_and_equation(granu
 
 
 def test_granular_growth_rate_agrees_with_the_symbolic_operator(granular):
-    from shearband.solver import linear_theory, state
+    import numpy as np
+
+    from shearband.derive import homogeneous
+    from shearband.generated import model
 
     _, ex = granular
-    st = state.resolve(0.2, 1e-3, theta0=1.0)
-    ev = linear_theory.eigenvalues(st, 0.0, 1e-3 * float(mpmath.pi))
-    assert float(mpmath.re(ex.lam)) == pytest.approx(ev[0].real, rel=1e-10)
+    e = float(homogeneous.e_value(0.2, 1.0, 1e-3))
+    L = np.array(model.operator(0.2, e, 1.0, 1e-3, 0.0, 1e-3 * float(mpmath.pi)), dtype=complex)
+    top = max(np.linalg.eigvals(L), key=lambda z: z.real)
+    assert float(mpmath.re(ex.lam)) == pytest.approx(top.real, rel=1e-10)
 
 
 def test_landau_coefficient_signs_do_not_depend_on_the_eigenvector_normalisation(granular):

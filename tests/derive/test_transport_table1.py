@@ -126,7 +126,7 @@ def test_generated_table1_matches_paper(model_module, nu: Fraction, e: Fraction)
 
 @pytest.mark.parametrize("nu", [sympy.Rational(7, 10), sympy.Rational(3, 4), sympy.Rational(99, 100)])
 def test_g_refuses_area_fraction_at_or_above_0_7(transport_module, nu) -> None:
-    with pytest.raises(transport_module.ParameterError):
+    with pytest.raises(transport_module.RangeError):
         transport_module.table1(nu, sympy.Integer(1))
 
 

@@ -7,36 +7,21 @@ import numpy as np
 import pytest
 
 from shearband.solver import kernels, reference
-from shearband.solver.coefficients import CallableD12, ConstantD12
-from shearband.solver.stepper import Stepper, uniform_steady_R
+from shearband.solver.closure import ConstantClosure
+from shearband.solver.stepper import Stepper
+from tests.conftest import COEF, TIME_DEPENDENT, decaying_d12, make_coefficients
+from tests.conftest import random_field as field
 
 BUILDS = kernels.available()
 VARIANTS = [("cubic", 2), ("quintic", 2), ("cubic", 1), ("quintic", 1)]
-COEF = {"sigma_c": 1.3, "D": 0.07, "beta_bar": -0.8, "gamma_bar": -40.0, "eps": 0.01}
-
-
-def d12_fn(tau: float) -> tuple[float, float]:
-    """Time-dependent, non-zero D1, D2 (decaying, as the hybrid ones do)."""
-    return 0.09 * math.exp(-tau / 0.3) + 0.02, 0.05 * math.cos(3.0 * tau) * math.exp(-tau)
-
-
-def field(shape, seed=3, amp=0.5):
-    rng = np.random.default_rng(seed)
-    return amp * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
 
 
 def model(m, dim, **kw):
-    return reference.Model(model=m, dim=dim, **{**COEF, **kw})
+    return make_coefficients(m, dim, **kw)
 
 
-D12_T = CallableD12(d12_fn)
-
-
-def stepper(A, dtau, m, dim, which, d12=D12_T, **kw):
-    c = {**COEF, **kw}
-    n = A.shape[1]
-    return Stepper(A, dtau, 2.0 / n, m, dim, c["sigma_c"], c["D"], c["beta_bar"], c["gamma_bar"], c["eps"], d12,
-                   which=which)  # fmt: skip
+def stepper(A, dtau, m, dim, which, closure=TIME_DEPENDENT, **kw):
+    return Stepper(A, dtau, 2.0 / A.shape[1], make_coefficients(m, dim, closure, **kw), which=which)
 
 
 def test_at_least_the_baseline_build_is_available():
@@ -49,7 +34,7 @@ def test_rhs_kernel_equals_reference_rhs(which, m, dim):
     shape = (12, 16) if dim == 2 else (3, 16)
     A = field(shape)
     st = stepper(A, 1e-3, m, dim, which)
-    d1, d2 = d12_fn(0.37)
+    d1, d2 = decaying_d12(0.37)
     ref = reference.rhs(A, model(m, dim), d1, d2, 2.0 / 16)
     got = st.rhs(A, 0.37)
     assert np.max(np.abs(got - ref)) <= 1e-13 * np.max(np.abs(ref))
@@ -63,7 +48,7 @@ def test_kernel_equals_numpy_reference_to_round_off_over_1000_steps(which, m, di
     dtau = 2e-4
     st = stepper(A0, dtau, m, dim, which)
     st.advance(1000)
-    ref = reference.integrate(A0, 0.0, dtau, 1000, model(m, dim), d12_fn, 2.0 / 16)
+    ref = reference.integrate(A0, 0.0, dtau, 1000, model(m, dim), 2.0 / 16)
     scale = np.max(np.abs(ref))
     assert scale > 0.05  # the run did something
     assert np.max(np.abs(st.A - ref)) <= 1e-12 * scale
@@ -77,7 +62,7 @@ def test_kernel_equals_reference_at_100_by_100_with_time_dependent_d1_d2(which):
     for m in ("cubic", "quintic"):
         st = stepper(A0, dtau, m, 2, which, D=0.5)
         st.advance(25)
-        ref = reference.integrate(A0, 0.0, dtau, 25, model(m, 2, D=0.5), d12_fn, 0.02)
+        ref = reference.integrate(A0, 0.0, dtau, 25, model(m, 2, D=0.5), 0.02)
         assert np.max(np.abs(st.A - ref)) <= 1e-12 * np.max(np.abs(ref))
 
 
@@ -136,12 +121,12 @@ def test_uniform_data_follow_a_high_accuracy_quintic_ode_solution(which):
         ("quintic", {"sigma_c": 0.5, "beta_bar": -1.0, "gamma_bar": -30.0, "eps": 0.01}),
     ],
 )
-def test_uniform_steady_amplitude(m, kw):
+def test_uniform_run_settles_on_the_saturated_amplitude_of_the_coefficients(m, kw):
     c = {**COEF, **kw}
-    R = uniform_steady_R(c["sigma_c"], c["beta_bar"], c["gamma_bar"], c["eps"], m)
+    R = make_coefficients(m, 2, **kw).saturated_state()
     g = c["eps"] * c["gamma_bar"] if m == "quintic" else 0.0
     assert c["sigma_c"] + c["beta_bar"] * R + g * R**2 == pytest.approx(0.0, abs=1e-12)
-    st = stepper(np.full((4, 4), 0.2 + 0.1j), 2e-3, m, 2, None, d12=ConstantD12(0.1, 0.05), **kw)
+    st = stepper(np.full((4, 4), 0.2 + 0.1j), 2e-3, m, 2, None, closure=ConstantClosure(0.1, 0.05), **kw)
     for _ in range(40):
         st.advance(1000)
         if st.steady_ratio() < 1e-13:

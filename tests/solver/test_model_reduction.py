@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from shearband.solver import output, runner
 from shearband.bench.accuracy import shortened_scene
+from shearband.solver import output, runner
 
 TOL = 1e-4  # larger than the default, so that the shortened runs switch early
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from shearband.solver import spectral
-from shearband.solver.coefficients import CallableD12, ClosedFormD12, ConstantD12
+from shearband.solver.closure import CallableClosure, ConstantClosure, HybridClosure
+from shearband.solver.coefficients import Coefficients
 
 SIGMA, D, d1, d2, T = 1.0, 0.1, 0.3, 0.2, 0.5
 
@@ -16,7 +17,7 @@ def d12_fn(tau):
     return d1 * math.exp(-tau / T), d2 * math.exp(-tau / T)
 
 
-D12_T = CallableD12(d12_fn)
+D12_T = CallableClosure(d12_fn)
 
 
 def grid(n):
@@ -39,7 +40,7 @@ def linear_exponent(mx, mz, tau):
 
 
 def solver(A, dt, model="cubic", beta=0.0, gamma=0.0, d12=D12_T, eps=0.01, dim=2):
-    return spectral.IFRK4(A, dt, model, dim, SIGMA, D, beta, gamma, eps, d12)
+    return spectral.IFRK4(A, dt, Coefficients(model, dim, SIGMA, D, beta, gamma, eps, d12))
 
 
 def rates(errs):
@@ -82,7 +83,8 @@ def test_fourth_order_in_dt_on_a_nonlinear_plane_wave_with_time_dependent_d1_d2(
 
 def test_quintic_uniform_state_against_a_high_accuracy_ode_solution():
     A0, beta, gamma, eps = 0.3 * np.exp(-1.1j), 1.0, -50.0, 0.01
-    s = solver(np.full((8, 8), A0), 1e-3, model="quintic", beta=beta, gamma=gamma, eps=eps, d12=ConstantD12(0.1, 0.05))
+    closure = ConstantClosure(0.1, 0.05)
+    s = solver(np.full((8, 8), A0), 1e-3, model="quintic", beta=beta, gamma=gamma, eps=eps, d12=closure)
     s.advance(1000)
     with mpmath.workdps(30):
         R0 = mpmath.mpf(abs(A0)) ** 2
@@ -96,7 +98,7 @@ def test_spectral_convergence_in_space_on_a_nonlinear_multimode_solution():
     A_fn = lambda n: 0.6 * (mode(n, n, 1, 1) + 0.5 * mode(n, n, -1, 2, 1j) + 0.3 * mode(n, n, 2, 0))  # noqa: E731
     runs = {}
     for n in (12, 16, 24, 64):
-        s = solver(A_fn(n), 0.01, beta=-2.0, d12=ConstantD12(0.05, 0.02))
+        s = solver(A_fn(n), 0.01, beta=-2.0, d12=ConstantClosure(0.05, 0.02))
         s.advance(50)
         runs[n] = s
     errs = [np.max(np.abs(runs[n].A - spectral.evaluate_on_grid(runs[64].Ahat, n, n))) for n in (12, 16, 24)]
@@ -135,10 +137,11 @@ def test_evaluate_on_grid_is_the_exact_trigonometric_interpolant():
 
 
 def test_quadrature_of_the_closed_form_d1_d2():
-    d = ClosedFormD12(D1_0=0.1, D2_0=0.04, S0=0.29, D_T=2.3, sigma_c=-9.4, q_c=math.pi, q_xi=math.pi, eps=0.01, nu0=0.2)
+    d = HybridClosure(nu0=0.2, theta0=1.0, eps=0.01, S0=0.29, sigma_c=-9.4, D_T=2.3, q_c=math.pi, q_xi=math.pi,
+                      D1_0=0.1, D2_0=0.04)
     with mpmath.workdps(30):
-        exact = mpmath.quad(lambda t: mpmath.exp(mpmath.mpf(float(d.log_a(float(t))))), [0, 0.01, 0.03, 0.07])
+        exact = mpmath.quad(lambda t: mpmath.exp(mpmath.mpf(float(d.log_weight(float(t))))), [0, 0.01, 0.03, 0.07])
     i1, i2 = spectral.integrate_d12(d, 0.0, 0.07)
     assert i1 == pytest.approx(0.1 * float(exact), rel=1e-12)
     assert i2 == pytest.approx(0.04 * float(exact), rel=1e-12)
-    assert spectral.integrate_d12(ConstantD12(0.3, -0.2), 0.1, 0.35) == pytest.approx((0.075, -0.05), rel=1e-14)
+    assert spectral.integrate_d12(ConstantClosure(0.3, -0.2), 0.1, 0.35) == pytest.approx((0.075, -0.05), rel=1e-14)

@@ -5,9 +5,11 @@ import math
 import numpy as np
 import pytest
 
+from shearband.rundir.errors import BlowUp
 from shearband.solver import reference, stepper
-from shearband.solver.coefficients import CallableD12, ConstantD12
-from shearband.solver.stepper import RK4_REAL_LIMIT, BlowUp, Stepper, stability
+from shearband.solver.closure import CallableClosure, ConstantClosure
+from shearband.solver.coefficients import Coefficients
+from shearband.solver.stepper import RK4_REAL_LIMIT, Stepper, stability
 
 SIGMA, D, d1, d2, T = 1.0, 0.1, 0.3, 0.2, 0.5
 
@@ -22,11 +24,15 @@ def mode(n, mx, mz):
     return np.exp(1j * np.pi * (mx * z[:, None] + mz * z[None, :]))
 
 
-D12_T = CallableD12(d12_fn)
+D12_T = CallableClosure(d12_fn)
 
 
-def linear_stepper(A, dtau, n, d12=D12_T):
-    return Stepper(A, dtau, 2.0 / n, "cubic", 2, SIGMA, D, 0.0, None, 0.01, d12)
+def coef(sigma_c, D, beta_bar=0.0, closure=D12_T, model="cubic", dim=2, gamma_bar=0.0):
+    return Coefficients(model, dim, sigma_c, D, beta_bar, gamma_bar, 0.01, closure)
+
+
+def linear_stepper(A, dtau, n):
+    return Stepper(A, dtau, 2.0 / n, coef(SIGMA, D))
 
 
 def semi_discrete_exact(n, mx, mz, tau):
@@ -69,9 +75,9 @@ def test_fourth_order_in_dtau_with_time_dependent_d1_d2():
 def test_fourth_order_in_dtau_of_the_numpy_reference_too():
     n, tau = 16, 1.0
     exact = semi_discrete_exact(n, 1, 2, tau)
-    m = reference.Model("cubic", 2, SIGMA, D, 0.0)
+    m = coef(SIGMA, D)
     errs = [
-        np.max(np.abs(reference.integrate(mode(n, 1, 2), 0.0, dt, int(round(tau / dt)), m, d12_fn, 2.0 / n) - exact))
+        np.max(np.abs(reference.integrate(mode(n, 1, 2), 0.0, dt, int(round(tau / dt)), m, 2.0 / n) - exact))
         for dt in (0.02, 0.01, 0.005)
     ]
     assert all(3.8 < r < 4.2 for r in rate(errs)), errs
@@ -92,32 +98,32 @@ def test_second_order_in_dxi_with_time_dependent_d1_d2():
 def test_eigenvalue_formula_matches_the_reference_operator(n):
     """F(mode) = lambda(a, b) mode for the numpy reference; the stability bound uses lambda's minimum."""
     h = 2.0 / n
-    m = reference.Model("cubic", 2, 0.4, 0.7, 0.0)
+    m = coef(0.4, 0.7, closure=ConstantClosure(0.5, 0.6))
     lam_min = math.inf
     for mx in range(n):
         for mz in range(n):
             A = mode(n, mx, mz)
             lam = (reference.rhs(A, m, 0.5, 0.6, h) / A).real.mean()
             lam_min = min(lam_min, lam)
-    rep = stability((n, n), h, 1e-4, 1e-3, "cubic", 2, 0.4, 0.7, 0.0, None, 0.01, ConstantD12(0.5, 0.6))
+    rep = stability((n, n), h, 1e-4, 1e-3, m)
     assert rep.lambda_min == pytest.approx(lam_min, rel=1e-12)
 
 
 def test_bound_takes_the_worst_stage_time_of_d1_d2():
-    grow = CallableD12(lambda t: (0.1 + t, 0.0))  # D1 largest at the end
-    rep = stability((16, 16), 0.125, 1e-3, 1.0, "cubic", 2, 0.0, 0.1, 0.0, None, 0.01, grow)
+    grow = CallableClosure(lambda t: (0.1 + t, 0.0))  # D1 largest at the end
+    rep = stability((16, 16), 0.125, 1e-3, 1.0, coef(0.0, 0.1, closure=grow))
     assert rep.tau_at == pytest.approx(1.0)
     assert rep.lambda_min == pytest.approx(-4 * (1.1 + 0.1) / 0.125**2, rel=1e-12)
 
 
 @pytest.mark.parametrize("n", [12, 16, 20])
 def test_dtau_just_above_the_bound_blows_up_and_just_below_does_not(n):
-    d12 = ConstantD12(0.5, 0.3)
-    rep = stability((n, n), 2.0 / n, 1e-3, 1.0, "cubic", 2, 0.0, 1.0, 0.0, None, 0.01, d12)
+    c = coef(0.0, 1.0, closure=ConstantClosure(0.5, 0.3))
+    rep = stability((n, n), 2.0 / n, 1e-3, 1.0, c)
     A0 = 1e-3 * (np.random.default_rng(0).standard_normal((n, n)) + 0j)
 
     def run(dtau):
-        st = Stepper(A0, dtau, 2.0 / n, "cubic", 2, 0.0, 1.0, 0.0, None, 0.01, d12, runaway=1e3)
+        st = Stepper(A0, dtau, 2.0 / n, c, runaway=1e3)
         st.advance(3000)
         return st
 
@@ -125,21 +131,21 @@ def test_dtau_just_above_the_bound_blows_up_and_just_below_does_not(n):
     assert np.max(np.abs(ok.A)) <= np.max(np.abs(A0))
     with pytest.raises(BlowUp) as info:
         run(1.02 * rep.dtau_max)
-    assert 0 < info.value.step < 3000
+    assert 0 < info.value.step < 3000 and info.value.time == pytest.approx(info.value.step * 1.02 * rep.dtau_max)
     assert f"step {info.value.step}" in str(info.value) and "tau =" in str(info.value)
 
 
 def test_blow_up_on_nan_names_the_step():
     A = np.full((6, 6), 0.1 + 0j)
     A[2, 3] = np.nan
-    st = Stepper(A, 1e-3, 2.0 / 6, "quintic", 2, 1.0, 0.1, -1.0, -1.0, 0.01, ConstantD12(0.0, 0.0))
+    st = Stepper(A, 1e-3, 2.0 / 6, coef(1.0, 0.1, -1.0, ConstantClosure(0.0, 0.0), "quintic", gamma_bar=-1.0))
     with pytest.raises(BlowUp, match=r"blow-up at step 1 \(tau = 0.001\): NaN/Inf"):
         st.advance(10)
     assert st.step == 1
 
 
 def test_runaway_amplitude_is_detected():
-    st = Stepper(np.full((1, 8), 1.0 + 0j), 1e-3, 0.25, "cubic", 1, 50.0, 0.0, 0.0, None, 0.01, ConstantD12(0, 0),
+    st = Stepper(np.full((1, 8), 1.0 + 0j), 1e-3, 0.25, coef(50.0, 0.0, closure=ConstantClosure(0, 0), dim=1),
                  runaway=10.0)  # fmt: skip
     with pytest.raises(BlowUp, match="runaway"):
         st.advance(1000)
@@ -148,21 +154,25 @@ def test_runaway_amplitude_is_detected():
 
 def test_paper_grid_bound_at_the_derived_nu0_020_coefficients():
     """h = 0.02, D = 1.039 (generated/coefficients.json), D1 = D2 = 0: d tau = 1e-4 is inside the bound."""
-    rep = stability((100, 100), 0.02, 1e-4, 1.35, "cubic", 2, -9.4215, 1.0391, -1.0, None, 0.01, ConstantD12(0, 0))
+    rep = stability((100, 100), 0.02, 1e-4, 1.35, coef(-9.4215, 1.0391, -1.0, ConstantClosure(0, 0)))
     assert rep.ok
     assert rep.dtau_max == pytest.approx(abs(RK4_REAL_LIMIT) / (9.4215 + 4 * 1.0391 / 0.02**2), rel=1e-9)
 
 
 def test_uniform_steady_state_roots():
-    assert stepper.uniform_steady_R(2.0, -1.0, None, 0.01, "cubic") == pytest.approx(2.0)
-    assert stepper.uniform_steady_R(-1.0, -1.0, None, 0.01, "cubic") is None
-    R = stepper.uniform_steady_R(-0.1, 1.0, -50.0, 0.01, "quintic")  # subcritical: bistable
+    assert coef(2.0, 0.0, -1.0).saturated_state() == pytest.approx(2.0)
+    assert coef(-1.0, 0.0, -1.0).saturated_state() is None
+    sub = coef(-0.1, 0.0, 1.0, model="quintic", gamma_bar=-50.0)  # subcritical: bistable
+    (r_low, low_stable), (R, high_stable) = sub.uniform_states()
+    assert sub.saturated_state() == R and not low_stable and high_stable
     assert -0.1 + R - 0.5 * R**2 == pytest.approx(0.0, abs=1e-12) and R > 1.0
+    assert sub.threshold_amplitude() == pytest.approx(math.sqrt(r_low))
+    assert -0.1 + r_low - 0.5 * r_low**2 == pytest.approx(0.0, abs=1e-12)
 
 
 def test_bound_over_wiggly_d1_d2_equals_brute_force_over_all_sampled_times():
-    wig = CallableD12(lambda t: (0.3 + 0.2 * math.sin(7 * t), 0.25 * math.cos(5 * t)))
-    rep = stability((24, 24), 2 / 24, 1e-3, 3.0, "cubic", 2, 0.0, 0.1, -1.0, None, 0.01, wig)
+    wig = CallableClosure(lambda t: (0.3 + 0.2 * math.sin(7 * t), 0.25 * math.cos(5 * t)))
+    rep = stability((24, 24), 2 / 24, 1e-3, 3.0, coef(0.0, 0.1, -1.0, wig))
     taus = np.unique(np.concatenate([np.arange(2001) * 1e-3, (np.arange(2000) + 0.5) * 1e-3, np.linspace(0, 3, 2001)]))
     taus = taus[taus <= 3.0 + 1e-12]
     d1s, d2s = wig.values(taus)

@@ -7,12 +7,12 @@ import pytest
 import sympy as sp
 
 from shearband.derive import linear
-from shearband.solver import linear_theory, state
+from shearband.solver import homogeneous, linear_theory
 
 
 def exact_slow_rate(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: float) -> float:
     """Top real part among the slow eigenvalues of the full operator, divided by eps^2."""
-    st = state.resolve(nu0, eps, theta0=theta0)
+    st = homogeneous.resolve(nu0, eps, theta0=theta0)
     ev = linear_theory.eigenvalues(st, eps * q_xi, eps * q_zeta)
     n_slow = 2 if q_xi == 0 else 1
     return max(z.real for z in sorted(ev, key=abs)[:n_slow]) / eps**2

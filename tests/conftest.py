@@ -1,0 +1,55 @@
+"""Shared fixtures: coefficient sets, closures, seeded fields, the kernel builds, the repository's folders."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shearband.solver import kernels
+from shearband.solver.closure import CallableClosure, ConstantClosure
+from shearband.solver.coefficients import Coefficients
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENES = ROOT / "scenes"
+COEF = {"sigma_c": 1.3, "D": 0.07, "beta_bar": -0.8, "gamma_bar": -40.0, "eps": 0.01}
+"""A generic coefficient set: every term non-zero, supercritical (beta_bar < 0), saturating quintic."""
+
+
+def decaying_d12(tau: float) -> tuple[float, float]:
+    """Time-dependent, non-zero D1, D2 (decaying, as the hybrid ones do)."""
+    return 0.09 * math.exp(-tau / 0.3) + 0.02, 0.05 * math.cos(3.0 * tau) * math.exp(-tau)
+
+
+TIME_DEPENDENT = CallableClosure(decaying_d12, "decaying test closure")
+CONSTANT = ConstantClosure(0.1, 0.05)
+
+
+def make_coefficients(model: str = "cubic", dim: int = 2, closure=TIME_DEPENDENT, **kw) -> Coefficients:
+    """Coefficients of COEF with changes; gamma_bar is kept for the cubic model too (the kernel ignores it)."""
+    return Coefficients(model=model, dim=dim, closure=closure, **{**COEF, **kw})
+
+
+def random_field(shape: tuple[int, int], seed: int = 3, amp: float = 0.5) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return amp * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
+
+
+@pytest.fixture
+def coefficients():
+    """Factory: make_coefficients(model, dim, closure, **changes)."""
+    return make_coefficients
+
+
+@pytest.fixture
+def field():
+    """Factory: a seeded complex Gaussian field of a shape."""
+    return random_field
+
+
+@pytest.fixture(scope="session")
+def builds() -> list[str]:
+    """The kernel builds that import and run on this CPU."""
+    return kernels.available()
