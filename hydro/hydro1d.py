@@ -1,7 +1,7 @@
 """Direct numerical simulation of the full 1D (layering) hydrodynamics of Saitoh & Hayakawa, Eqs. (1)-(6).
 
 Independent of ``derive/``: plain numpy, written from the paper (Eqs. (1)-(6), Table 1, Eq. (7)) only.
-This is the direct-simulation check of the weakly nonlinear coefficients (issue 3).
+It is the direct-simulation check of the weakly nonlinear coefficients.
 
 Model
 -----
@@ -24,11 +24,8 @@ d_y u = eps + d_y u'.  With d_x = 0, Eqs. (1)-(6) read (component order (nu, u',
     q_y  = - kappa theta^(1/2) d_y theta - lambda theta^(3/2) d_y nu
     chi  = (1 - e^2)/(4 sqrt(2 pi)) nu^2 g theta^(1/2) [4 theta - 3 sqrt(pi/2) theta^(1/2) d_y w]
 
-with p, xi, eta, kappa, lambda of Table 1 and g of Eq. (7).  The homogeneous state
-phi_0 = (nu0, 0, 0, theta0) (i.e. u = eps*y) is steady when shear heating balances dissipation,
-eta theta0^(1/2) eps^2 / 2 = chi(phi_0), i.e. eta(nu0, e) eps^2 / 2 = (1 - e^2) nu0^2 g theta0 / sqrt(2 pi).
-Given theta0 this is solved for e in (0, 1) (in the variable delta = 1 - e, to full relative precision),
-given e it is solved for theta0.
+with p, xi, eta, kappa, lambda of Table 1 and g of Eq. (7) (hydro/transport.py, shared with hydro2d, which
+also holds the energy balance of the homogeneous state phi_0 = (nu0, 0, 0, theta0), i.e. u = eps*y).
 
 Numerics
 --------
@@ -65,26 +62,44 @@ so a single mode reads f = f_0 + c_m exp(i k_m y) + c.c. = f_0 + 2 |c_m| cos(k_m
 u' and theta.  The eigenvector used by ``eigen`` seeding is normalised so that its density component is 1
 (so the seed amplitude is the density coefficient c_m).
 
-Public API: ``Hydro1DParams`` (``validate()`` raises ``Hydro1DParamError``, a ``ValueError``),
-``simulate(params) -> Result`` (raises ``BlowUpError`` with the partial result attached),
-``Hydro1D`` (the model: ``rhs``, ``linear_matrix``, ``eigen``, ``slow_eigenmode``, ``slow_projector``), and
-the transport / energy-balance helpers.  ``add_hydro1d_arguments`` / ``main_hydro1d`` serve the CLI.
+Public API: ``Hydro1DParams`` (``validate()`` raises ``shearband.rundir.errors.ParameterError``, a
+``ValueError``), ``simulate(params, progress) -> Result`` (raises ``shearband.rundir.errors.BlowUp`` with the
+partial Result in ``.partial``), ``Hydro1D`` (the model: ``rhs``, ``linear_matrix``, ``eigen``,
+``slow_eigenmode``, ``slow_projector``), and the transport / energy-balance helpers of hydro/transport.py.
+``add_hydro1d_arguments`` / ``main_hydro1d`` serve the CLI.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import time as _time
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TextIO
 
 import numpy as np
 
+from shearband.rundir.errors import BlowUp, ParameterError
+
+from .transport import (
+    NU_MAX,
+    SQ2PI,
+    SQPI2,
+    balance_delta,
+    d_nu2g,
+    finite_real,
+    g_radial,
+    integer,
+    resolve_balance,
+    theta0_from_e,
+    transport,
+)
+
 __all__ = [
     "FIELDS",
-    "BlowUpError",
     "Hydro1D",
-    "Hydro1DParamError",
     "Hydro1DParams",
     "Result",
     "add_hydro1d_arguments",
@@ -99,99 +114,10 @@ __all__ = [
 
 FIELDS = ("nu", "u", "w", "theta")
 _FIELD_INDEX = {name: i for i, name in enumerate(FIELDS)}
-_SQ2PI = math.sqrt(2.0 * math.pi)
-_SQPI2 = math.sqrt(math.pi / 2.0)
-NU_MAX = 0.7  # validity limit of g(nu), Eq. (7)
-
-
-class Hydro1DParamError(ValueError):
-    """Bad parameter; the message is one line naming the parameter and its valid range."""
-
-
-class BlowUpError(RuntimeError):
-    """The simulation left the physical domain (theta <= 0, nu outside (0, 0.7), non-finite values) or
-    became under-resolved.  ``result`` holds the time series up to the last good output."""
-
-    def __init__(self, message: str, result: Result | None = None):
-        super().__init__(message)
-        self.result = result
-
-
-# ----------------------------------------------------------------------------------------------------
-# Table 1 and Eq. (7)
-# ----------------------------------------------------------------------------------------------------
-def g_radial(nu):
-    """Radial distribution function at contact, Eq. (7): g = (1 - 7 nu/16) / (1 - nu)^2, nu < 0.7."""
-    return (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
-
-
-def d_nu2g(nu):
-    """d(nu^2 g)/d nu, differentiated by hand from Eq. (7)."""
-    a = 1.0 - 7.0 * nu / 16.0
-    return (2.0 * nu * a - 7.0 * nu**2 / 16.0) / (1.0 - nu) ** 2 + 2.0 * nu**2 * a / (1.0 - nu) ** 3
-
-
-def transport(nu, e: float, one_minus_e: float | None = None) -> dict:
-    """Table 1: p, xi, eta, kappa, lambda (and g) at area fraction ``nu`` and restitution ``e``.
-
-    ``one_minus_e`` may be passed to carry 1 - e at full relative precision (it only enters lambda).
-    """
-    d = (1.0 - e) if one_minus_e is None else one_minus_e
-    g = g_radial(nu)
-    nu2g = nu * nu * g
-    p = 0.5 * nu * (1.0 + (1.0 + e) * nu * g)
-    xi = (1.0 + e) * nu2g / _SQ2PI
-    eta = _SQPI2 * (
-        1.0 / (g * (7.0 - 3.0 * e))
-        + (1.0 + e) * (3.0 * e + 1.0) * nu / (4.0 * (7.0 - 3.0 * e))
-        + ((1.0 + e) * (3.0 * e - 1.0) / (8.0 * (7.0 - 3.0 * e)) + 1.0 / math.pi) * (1.0 + e) * nu2g
-    )
-    kappa = _SQ2PI * (
-        1.0 / (g * (1.0 + e) * (19.0 - 15.0 * e))
-        + 3.0 * (2.0 * e * e + e + 1.0) * nu / (8.0 * (19.0 - 15.0 * e))
-        + (9.0 * (1.0 + e) * (2.0 * e - 1.0) / (32.0 * (19.0 - 15.0 * e)) + 1.0 / (4.0 * math.pi)) * (1.0 + e) * nu2g
-    )
-    lam = -_SQPI2 * 3.0 * e * d / (16.0 * (19.0 - 15.0 * e)) * (4.0 / (nu * g) + 3.0 * (1.0 + e)) * d_nu2g(nu)
-    return {"g": g, "p": p, "xi": xi, "eta": eta, "kappa": kappa, "lambda": lam}
-
-
-# ----------------------------------------------------------------------------------------------------
-# Energy balance of the homogeneous shear state
-# ----------------------------------------------------------------------------------------------------
-def theta0_from_e(nu0: float, eps: float, e: float | None = None, delta: float | None = None) -> float:
-    """theta0 = sqrt(pi/2) eta eps^2 / ((1 - e^2) nu0^2 g); give e or delta = 1 - e."""
-    if delta is None:
-        delta = 1.0 - e
-    e = 1.0 - delta
-    tr = transport(nu0, e, delta)
-    return _SQPI2 * tr["eta"] * eps**2 / (delta * (2.0 - delta) * nu0**2 * tr["g"])
-
-
-def _balance(nu0: float, theta0: float, eps: float, delta: float) -> float:
-    """(1 - e^2) nu0^2 g theta0 / sqrt(2 pi) - eta eps^2 / 2, divided by the shear heating."""
-    e = 1.0 - delta
-    tr = transport(nu0, e, delta)
-    heat = tr["eta"] * eps**2 / 2.0
-    return (delta * (2.0 - delta) * nu0**2 * tr["g"] * theta0 / _SQ2PI - heat) / heat
-
-
-def balance_delta(nu0: float, theta0: float, eps: float) -> float:
-    """Solve the energy balance for delta = 1 - e in (0, 1) by bisection (to full relative precision)."""
-    lo, hi = 0.0, 1.0  # f(0) = -1 < 0 (elastic: no dissipation); need f(1) > 0 (e = 0)
-    if _balance(nu0, theta0, eps, hi) <= 0.0:
-        raise Hydro1DParamError(
-            f"theta0={theta0:g}: no restitution coefficient e in (0,1) balances shear heating at nu0={nu0:g}, "
-            f"eps={eps:g} (theta0 must exceed {theta0_from_e(nu0, eps, delta=1.0):.6g})"
-        )
-    for _ in range(2000):
-        mid = 0.5 * (lo + hi)
-        if mid <= lo or mid >= hi:
-            break
-        if _balance(nu0, theta0, eps, mid) > 0.0:
-            hi = mid
-        else:
-            lo = mid
-    return hi
+MAX_N = 2**16  # grid points
+MAX_LENGTH = 1.0e9  # box length in units of d
+MAX_STEPS = 10**9  # t_end / dt
+MAX_OUTPUTS = 10**6  # t_end / output_every
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -202,12 +128,12 @@ class Hydro1DParams:
     """Parameters of a run.  Either ``theta0`` or ``e`` (if neither: theta0 = 1).
 
     nu0          mean area fraction, 0 < nu0 < 0.7
-    eps          shear rate (units (2d/U)^-1), > 0
-    theta0 / e   homogeneous temperature / restitution coefficient (the other follows from the balance)
-    L            box length in units of d (default 2/eps, so zeta = eps*y in [-1, 1))
-    N            grid points (even, >= 8); modes |m| <= (N-1)//3 are retained (2/3 rule)
+    eps          shear rate (units (2d/U)^-1), 0 < eps <= 1
+    theta0 / e   homogeneous temperature (<= 1e6) / restitution coefficient (the other follows from the balance)
+    L            box length in units of d (default 2/eps, so zeta = eps*y in [-1, 1)), at most 1e9
+    N            grid points (even, 8..2^16); modes |m| <= (N-1)//3 are retained (2/3 rule)
     dt           time step (None: automatic, see ``stepper``); reduced so that an integer number of steps
-                 fills every output interval
+                 fills every output interval; at most 1e9 steps (t_end / dt)
     cfl          safety factor for the automatic dt (0 < cfl <= 1)
     stepper      "rk4": classical RK4, automatic dt = cfl * 2.5 / max|lambda| (stability of the sound modes);
                  "etdrk4": exponential RK4 (Cox & Matthews 2002) with the exact 4x4 linear propagator of
@@ -215,7 +141,8 @@ class Hydro1DParams:
                  oscillation is integrated exactly; for the slow, O(eps^2) dynamics near phi_0)
     adaptive     (None: True for etdrk4, False for rk4) step-doubling control of the step (halving /
                  doubling between dt and dt/2^12) with local
-                 error, relative to max|state - phi_0|, below ``tol``, checked every ``check_every`` steps;
+                 error, relative to max|state - phi_0|, below ``tol``, checked every ``error_check_steps``
+                 steps;
                  a step that leaves the physical domain is retried from the last check with half the step.
                  Needed for etdrk4 once the disturbance is strongly nonlinear (the linear propagator is that
                  of phi_0; the rest of the sound stiffness is explicit): a fixed large etdrk4 step produced
@@ -227,8 +154,9 @@ class Hydro1DParams:
     amplitude    complex amplitude of the disturbance (about the box centre, see module doc)
     initial      optional array (4, N) of the full initial fields (nu, u', w, theta) on the grid
                  y_j = -L/2 + j L/N; projected on the retained band; the disturbance is added on top
-    output_every output cadence in time units (None: about 200 outputs); always includes t = 0, t_end
-    nu_limit     the run stops (BlowUpError) when nu reaches this value; default 0.7, the validity limit of
+    output_every output cadence in time units (None: about 200 outputs); always includes t = 0, t_end; at
+                 most 1e6 outputs
+    nu_limit     the run stops (BlowUp) when nu reaches this value; default 0.7, the validity limit of
                  g(nu) stated under Eq. (7).  Values in (0.7, 1) continue BEYOND the stated validity of the
                  model (for exploration only; flagged in Result.info["beyond_validity"])
     store_fields also keep the physical fields at every output (Result.fields)
@@ -247,7 +175,7 @@ class Hydro1DParams:
     stepper: str = "rk4"
     adaptive: bool | None = None
     tol: float = 1e-8
-    check_every: int = 10
+    error_check_steps: int = 10
     t_end: float = 1.0e4
     mode: int = 1
     init_field: str = "eigen"
@@ -259,52 +187,46 @@ class Hydro1DParams:
     resolution_tol: float | None = 1.0e-3
 
     def validate(self) -> Hydro1DParams:
-        def bad(msg: str):
-            raise Hydro1DParamError(msg)
+        """Check every parameter; raise ParameterError with a one-line message naming it and its range."""
 
-        def real(name):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
-                bad(f"{name}={v!r}: must be a finite real number")
-            return float(v)
+        def real(name: str) -> float:
+            return finite_real(name, getattr(self, name))
+
+        def bad(msg: str) -> None:
+            raise ParameterError(msg)
 
         nu0 = real("nu0")
         if not 0.0 < nu0 < NU_MAX:
             bad(f"nu0={nu0:g}: must satisfy 0 < nu0 < 0.7 (validity of g(nu), Eq. (7))")
         eps = real("eps")
-        if eps <= 0.0:
-            bad(f"eps={eps:g}: must be > 0")
+        if not 0.0 < eps <= 1.0:
+            bad(f"eps={eps:g}: must satisfy 0 < eps <= 1")
         if self.theta0 is not None and self.e is not None:
             bad("theta0 and e: give one of them, not both (the other follows from the energy balance)")
-        if self.theta0 is not None and real("theta0") <= 0.0:
-            bad(f"theta0={self.theta0:g}: must be > 0")
-        if self.e is not None:
-            ev = real("e")
-            if not 0.0 < ev < 1.0:
-                bad(f"e={ev:g}: must satisfy 0 < e < 1 (e = 1 has no shear-heated steady state at eps > 0)")
-        if self.L is not None and real("L") <= 0.0:
-            bad(f"L={self.L:g}: must be > 0")
-        if isinstance(self.N, bool) or not isinstance(self.N, (int, np.integer)) or self.N < 8 or self.N % 2:
-            bad(f"N={self.N!r}: must be an even integer >= 8")
-        if self.dt is not None and real("dt") <= 0.0:
+        if self.theta0 is not None and not 0.0 < real("theta0") <= 1e6:
+            bad(f"theta0={self.theta0:g}: must satisfy 0 < theta0 <= 1e6")
+        if self.e is not None and not 0.0 < real("e") < 1.0:
+            bad(f"e={self.e:g}: must satisfy 0 < e < 1 (e = 1 has no shear-heated steady state at eps > 0)")
+        if self.L is not None and not 0.0 < real("L") <= MAX_LENGTH:
+            bad(f"L={self.L:g}: must satisfy 0 < L <= {MAX_LENGTH:g}")
+        if integer("N", self.N, 8, MAX_N) % 2:
+            bad(f"N={self.N}: must be even")
+        if self.dt is not None and not real("dt") > 0.0:
             bad(f"dt={self.dt:g}: must be > 0")
         if not 0.0 < real("cfl") <= 1.0:
             bad(f"cfl={self.cfl:g}: must satisfy 0 < cfl <= 1")
         if self.stepper not in ("rk4", "etdrk4"):
             bad(f"stepper={self.stepper!r}: must be rk4 or etdrk4")
-        if real("tol") <= 0.0:
-            bad(f"tol={self.tol:g}: must be > 0")
-        if (
-            isinstance(self.check_every, bool)
-            or not isinstance(self.check_every, (int, np.integer))
-            or self.check_every < 1
-        ):
-            bad(f"check_every={self.check_every!r}: must be an integer >= 1")
-        if real("t_end") < 0.0:
-            bad(f"t_end={self.t_end:g}: must be >= 0")
+        if not 0.0 < real("tol") < 1.0:
+            bad(f"tol={self.tol:g}: must satisfy 0 < tol < 1")
+        integer("error_check_steps", self.error_check_steps, 1, 10**6)
+        t_end = real("t_end")
+        if t_end < 0.0:
+            bad(f"t_end={t_end:g}: must be >= 0")
+        if self.dt is not None and t_end / float(self.dt) > MAX_STEPS:
+            bad(f"t_end/dt={t_end / float(self.dt):.3g}: must be at most {MAX_STEPS:.0e} steps")
         M = (int(self.N) - 1) // 3
-        if isinstance(self.mode, bool) or not isinstance(self.mode, (int, np.integer)) or not 1 <= self.mode <= M:
-            bad(f"mode={self.mode!r}: must be an integer in [1, {M}] (retained modes for N={self.N})")
+        integer("mode", self.mode, 1, M)
         if self.init_field not in ("eigen",) + FIELDS:
             bad(f"init_field={self.init_field!r}: must be one of eigen, nu, u, w, theta")
         try:
@@ -319,11 +241,14 @@ class Hydro1DParams:
                 bad(f"initial: shape {arr.shape} must be (4, N) = (4, {self.N}) for (nu, u', w, theta)")
             if not np.all(np.isfinite(arr)):
                 bad("initial: must be finite")
-        if self.output_every is not None and real("output_every") <= 0.0:
-            bad(f"output_every={self.output_every:g}: must be > 0")
+        if self.output_every is not None:
+            if not real("output_every") > 0.0:
+                bad(f"output_every={self.output_every:g}: must be > 0")
+            if t_end / float(self.output_every) > MAX_OUTPUTS:
+                bad(f"t_end/output_every={t_end / self.output_every:.3g}: must be at most {MAX_OUTPUTS:.0e} outputs")
         if not NU_MAX <= real("nu_limit") < 1.0:
             bad(f"nu_limit={self.nu_limit:g}: must satisfy 0.7 <= nu_limit < 1")
-        if self.resolution_tol is not None and real("resolution_tol") <= 0.0:
+        if self.resolution_tol is not None and not real("resolution_tol") > 0.0:
             bad(f"resolution_tol={self.resolution_tol:g}: must be > 0")
         return self
 
@@ -396,7 +321,7 @@ class Result:
 # The model
 # ----------------------------------------------------------------------------------------------------
 class _Unphysical(Exception):
-    pass
+    """Raised inside a step when the fields leave the physical domain."""
 
 
 class Hydro1D:
@@ -408,15 +333,7 @@ class Hydro1D:
         self.params = params
         self.nu0 = float(params.nu0)
         self.eps = float(params.eps)
-        if params.e is not None:
-            self.delta = 1.0 - float(params.e)
-            self.theta0 = theta0_from_e(self.nu0, self.eps, delta=self.delta)
-        else:
-            th = 1.0 if params.theta0 is None else float(params.theta0)
-            self.delta = balance_delta(self.nu0, th, self.eps)
-            # theta0 re-derived from the rounded delta, so that phi_0 is steady to round-off; it reproduces
-            # the requested theta0 to ~1e-15 relative.
-            self.theta0 = theta0_from_e(self.nu0, self.eps, delta=self.delta)
+        self.delta, self.theta0 = resolve_balance(self.nu0, self.eps, params.theta0, params.e)
         self.e = 1.0 - self.delta
         self.L = 2.0 / self.eps if params.L is None else float(params.L)
         self.N = int(params.N)
@@ -430,7 +347,7 @@ class Hydro1D:
         self.y = -self.L / 2.0 + self.L * np.arange(self.N) / self.N
         # box-centre phase: c_m = rfft_m * (-1)^m / N
         self.phase = np.where(m % 2 == 0, 1.0, -1.0) / self.N
-        self.ce = self.delta * (2.0 - self.delta) / (4.0 * _SQ2PI)
+        self.ce = self.delta * (2.0 - self.delta) / (4.0 * SQ2PI)
         self._tr_args = (self.e, self.delta)
         self.nu_limit = float(params.nu_limit)
 
@@ -456,7 +373,7 @@ class Hydro1D:
         S[3, 0] = self.theta0 * self.N
         return S
 
-    def mode_state(self, vec, m: int) -> np.ndarray:
+    def mode_state(self, vec: np.ndarray | list[complex], m: int) -> np.ndarray:
         """Internal coefficients of the disturbance sum_i vec_i exp(i k_m y) e_i + c.c."""
         c = np.zeros((4, m + 1), complex)
         c[:, m] = np.asarray(vec, complex)
@@ -476,7 +393,7 @@ class Hydro1D:
         pxy = -0.5 * tr["eta"] * sq * uy
         pyy = tr["p"] * th - (tr["xi"] + 0.5 * tr["eta"]) * sq * w_y
         qy = -sq * (tr["kappa"] * th_y + tr["lambda"] * th * nu_y)
-        chi = self.ce * nu * nu * tr["g"] * sq * (4.0 * th - 3.0 * _SQPI2 * sq * w_y)
+        chi = self.ce * nu * nu * tr["g"] * sq * (4.0 * th - 3.0 * SQPI2 * sq * w_y)
         F = np.fft.rfft(np.stack([nu * w, pxy, pyy, qy]), axis=-1)
         dflux = np.fft.irfft(ik * F[1:], n=N, axis=-1)
         inv = 1.0 / nu
@@ -509,7 +426,7 @@ class Hydro1D:
         phi_0: central finite-difference Jacobian of ``rhs`` on Fourier mode m (Richardson-extrapolated,
         error ~ rel_step^4).  m = 0 gives the (real) Jacobian of the box means."""
         if not 0 <= m <= self.M:
-            raise Hydro1DParamError(f"m={m}: must be in [0, {self.M}]")
+            raise ParameterError(f"m={m}: must be in [0, {self.M}]")
         S0 = self.base_state()
         scale = np.array([self.nu0, math.sqrt(self.theta0), math.sqrt(self.theta0), self.theta0])
         J = np.zeros((4, 4), complex)
@@ -539,7 +456,7 @@ class Hydro1D:
         i = slow[np.argmax(lam[slow].real)]
         v = vec[:, i]
         if abs(v[0]) < 1e-12 * np.max(np.abs(v)):
-            raise Hydro1DParamError(f"mode={m}: the slow eigenvector has no density component to normalise on")
+            raise ParameterError(f"mode={m}: the slow eigenvector has no density component to normalise on")
         return complex(lam[i]), v / v[0], lam
 
     def slow_projector(self, m: int) -> tuple[complex, np.ndarray, np.ndarray]:
@@ -679,10 +596,195 @@ def _resolution_message(model: Hydro1D, S: np.ndarray, tol: float | None, t: flo
     return None
 
 
-def simulate(params: Hydro1DParams, progress=None) -> Result:
-    """Run the direct simulation.  Raises ``Hydro1DParamError`` for bad parameters and ``BlowUpError``
-    (partial result in ``.result``) if the solution leaves the physical domain or becomes under-resolved.
-    ``progress``: optional callable(t, S_coeffs) called at every output.
+def _initial_step(params: Hydro1DParams, model: Hydro1D) -> tuple[float, float, float]:
+    """(dt0, max|lambda|, max|Re lambda|): the requested step, or the automatic one of the stepper."""
+    lam_max, re_max = model.max_rate(), model.max_decay_rate()
+    if params.dt is not None:
+        dt0 = float(params.dt)
+    elif params.stepper == "rk4":
+        dt0 = params.cfl * 2.5 / lam_max
+    else:
+        dt0 = params.cfl * 2.5 / re_max
+    if params.t_end / dt0 > MAX_STEPS:
+        n = params.t_end / dt0
+        raise ParameterError(f"t_end/dt={n:.3g} with the automatic dt: must be at most {MAX_STEPS:.0e} steps")
+    return dt0, lam_max, re_max
+
+
+def _output_schedule(t_end: float, output_every: float | None, dt0: float) -> tuple[float, list[tuple[float, float]]]:
+    """(cadence, [(start, length)]): outputs at j * cadence and at t_end (a shorter last interval)."""
+    out_every = output_every if output_every is not None else t_end / 200.0
+    out_every = max(out_every, min(dt0, t_end)) if t_end > 0 else 1.0
+    n_full = int(math.floor(t_end / out_every + 1e-9)) if t_end > 0 else 0
+    intervals = [(j * out_every, out_every) for j in range(n_full)]
+    rem = t_end - n_full * out_every
+    if rem > 1e-9 * out_every:
+        intervals.append((n_full * out_every, rem))
+    return out_every, intervals
+
+
+class _Steppers:
+    """One-step maps S -> S(t + h) of the chosen stepper, cached per step size; counts the steps taken."""
+
+    def __init__(self, model: Hydro1D, kind: str):
+        self.model, self.kind = model, kind
+        self._cache: dict[float, Callable[[np.ndarray], np.ndarray]] = {}
+        self.stats = {"steps": 0, "rejected": 0, "dt_min": math.inf, "dt_max": 0.0}
+
+    def __call__(self, h: float) -> Callable[[np.ndarray], np.ndarray]:
+        key = float(h)
+        if key not in self._cache:
+            if self.kind == "rk4":
+                self._cache[key] = lambda S, h=key: _rk4_step(self.model, S, h)
+            else:
+                self._cache[key] = _ETDRK4(self.model, key).step
+        return self._cache[key]
+
+    def took(self, h: float, n: int = 1) -> None:
+        st = self.stats
+        st["steps"] += n
+        st["dt_min"] = min(st["dt_min"], h)
+        st["dt_max"] = max(st["dt_max"], h)
+
+    def trim(self) -> None:
+        """Bound the memory of the ETDRK4 propagators an adaptive run accumulates."""
+        if self.kind == "etdrk4" and len(self._cache) > 64:
+            self._cache.clear()
+
+
+class _StepDoubling:
+    """Adaptive step control by step doubling on the levels h / 2^j, j <= J.
+
+    Every ``check_steps`` steps one step is compared with two half steps; the local error relative to
+    max|S - phi_0| must stay below ``tol`` (else the level is raised and the step retried); the level is
+    lowered again when the error is below tol / 64 on an aligned position.  A step that leaves the physical
+    domain is retried from the last check with half the step; after J halvings the run has blown up.
+    The level carries over from one output interval to the next."""
+
+    J = 12
+
+    def __init__(self, steppers: _Steppers, S0: np.ndarray, tol: float, check_steps: int):
+        self.steppers, self.S0, self.tol, self.check_steps = steppers, S0, tol, check_steps
+        self.level = 0
+
+    def advance(self, S: np.ndarray, n_per: int, h: float) -> tuple[np.ndarray, float | None, str]:
+        """Advance over n_per steps of h: (S, None, "") or, on a blow-up, (S, time offset, message tail)."""
+        J, step, st = self.J, self.steppers, self.steppers.stats
+        unit_end = n_per << J  # position in units of h / 2^J
+        q, since_check = 0, 0
+        ck = (S, 0)
+        while q < unit_end:
+            hj = h / 2**self.level
+            try:
+                if since_check == 0:
+                    Sa = step(hj)(S)
+                    Sb = step(0.5 * hj)(step(0.5 * hj)(S))
+                    if not (np.all(np.isfinite(Sa)) and np.all(np.isfinite(Sb))):
+                        raise _Unphysical("non-finite field values")
+                    err = np.abs(Sa - Sb).max() / max(np.abs(Sb - self.S0).max(), 1e-300)
+                    if err > self.tol and self.level < J:
+                        self.level += 1
+                        st["rejected"] += 1
+                        continue
+                    S = Sb
+                    step.took(0.5 * hj, 2)
+                    q += 1 << (J - self.level)
+                    ck = (S, q)
+                    since_check = self.check_steps
+                    if err < self.tol / 64 and self.level > 0 and q % (1 << (J - self.level + 1)) == 0:
+                        self.level -= 1
+                else:
+                    S = step(hj)(S)
+                    step.took(hj)
+                    q += 1 << (J - self.level)
+                    since_check -= 1
+            except _Unphysical as exc:
+                if self.level >= J:
+                    return S, q * h / 2**J, f" (step halved {J} times): {exc}"
+                S, q = ck
+                self.level += 1
+                st["rejected"] += 1
+                since_check = 0
+        step.trim()
+        return S, None, ""
+
+
+def _fixed_steps(steppers: _Steppers, S: np.ndarray, n_per: int, h: float) -> tuple[np.ndarray, float | None, str]:
+    """n_per steps of h: (S, None, "") or, on a blow-up, (S, time offset, message tail)."""
+    step = steppers(h)
+    for n in range(n_per):
+        try:
+            S = step(S)
+        except _Unphysical as exc:
+            return S, n * h, f": {exc}"
+    steppers.took(h, n_per)
+    return S, None, ""
+
+
+class _Recorder:
+    """Collects the outputs of a run and assembles the Result."""
+
+    def __init__(self, model: Hydro1D, info: dict, stats: dict, progress: Callable | None):
+        self.model, self.info, self.stats, self.progress = model, info, stats, progress
+        self.ts: list[float] = []
+        self.cs: list[np.ndarray] = []
+        self.ms: list[float] = []
+        self.fs: list[np.ndarray] = []
+        self.t0 = _time.perf_counter()
+
+    def record(self, t: float, S: np.ndarray) -> None:
+        model = self.model
+        c = model.to_coeffs(S)
+        self.ts.append(t)
+        self.cs.append(c)
+        self.ms.append(S[0, 0].real * model.L / model.N)
+        if model.params.store_fields:
+            self.fs.append(model.to_physical(S))
+        if self.progress is not None:
+            self.progress(t, c)
+
+    def result(self, status: str = "ok") -> Result:
+        info, stats = self.info, self.stats
+        info.update(stats)
+        info["dt"] = stats["dt_max"] if stats["steps"] else info["dt_requested"]
+        info["dt_times_max_rate"] = info["dt"] * info["max_rate"]
+        info["wall_seconds"] = _time.perf_counter() - self.t0
+        return Result(
+            t=np.array(self.ts),
+            coeffs=np.array(self.cs),
+            mass=np.array(self.ms),
+            fields=np.array(self.fs) if self.model.params.store_fields else None,
+            info=dict(info),
+            status=status,
+        )
+
+
+def _run_info(model: Hydro1D, params: Hydro1DParams, adaptive: bool, rates: tuple[float, float, float]) -> dict:
+    dt0, lam_max, re_max = rates
+    return {
+        "nu0": model.nu0,
+        "eps": model.eps,
+        "theta0": model.theta0,
+        "e": model.e,
+        "one_minus_e": model.delta,
+        "L": model.L,
+        "N": model.N,
+        "M": model.M,
+        "mode": int(params.mode),
+        "k_mode": float(model.k[params.mode]),
+        "stepper": params.stepper,
+        "adaptive": adaptive,
+        "beyond_validity": float(params.nu_limit) > NU_MAX,
+        "max_rate": lam_max,
+        "max_decay_rate": re_max,
+        "dt_requested": dt0,
+    }
+
+
+def simulate(params: Hydro1DParams, progress: Callable[[float, np.ndarray], None] | None = None) -> Result:
+    """Run the direct simulation.  Raises ``ParameterError`` for bad parameters and ``BlowUp`` (step, time, and
+    the partial Result in ``.partial``) if the solution leaves the physical domain or becomes under-resolved.
+    ``progress``: optional callable(t, coeffs) called at every output with the coefficients c_m (4, M+1).
 
     Outputs are at t = j * output_every (and t_end).  The step is dt (or the automatic one) reduced so that
     an integer number of steps fills each output interval.  With ``adaptive`` the step is further halved /
@@ -690,162 +792,47 @@ def simulate(params: Hydro1DParams, progress=None) -> Result:
     the disturbance stays below ``tol``; a step that leaves the physical domain is retried from the last
     check point with half the step before a blow-up is declared."""
     params.validate()
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress={progress!r}: must be callable or None")
     model = Hydro1D(params)
     adaptive = (params.stepper == "etdrk4") if params.adaptive is None else bool(params.adaptive)
     S, info = initial_state(model)
-    S0 = model.base_state()
-    lam_max, re_max = model.max_rate(), model.max_decay_rate()
-    t_end = float(params.t_end)
-    if params.dt is not None:
-        dt0 = float(params.dt)
-    elif params.stepper == "rk4":
-        dt0 = params.cfl * 2.5 / lam_max
-    else:
-        dt0 = params.cfl * 2.5 / re_max
-    out_every = params.output_every if params.output_every is not None else t_end / 200.0
-    out_every = max(out_every, min(dt0, t_end)) if t_end > 0 else 1.0
-    n_full = int(math.floor(t_end / out_every + 1e-9)) if t_end > 0 else 0
-    intervals = [(j, out_every) for j in range(n_full)]
-    rem = t_end - n_full * out_every
-    if rem > 1e-9 * out_every:
-        intervals.append((n_full, rem))
-    cache: dict = {}
+    rates = _initial_step(params, model)
+    dt0 = rates[0]
+    info.update(_run_info(model, params, adaptive, rates))
+    _, intervals = _output_schedule(float(params.t_end), params.output_every, dt0)
+    steppers = _Steppers(model, params.stepper)
+    controller = _StepDoubling(steppers, model.base_state(), params.tol, params.error_check_steps)
+    rec = _Recorder(model, info, steppers.stats, progress)
 
-    def stepper(h):
-        key = float(h)
-        if key not in cache:
-            if params.stepper == "rk4":
-                cache[key] = lambda S, h=key: _rk4_step(model, S, h)
-            else:
-                cache[key] = _ETDRK4(model, key).step
-        return cache[key]
+    def fail(msg: str, t: float) -> None:
+        raise BlowUp(msg, step=steppers.stats["steps"], time=t, partial=rec.result(msg))
 
-    info.update(
-        {
-            "nu0": model.nu0,
-            "eps": model.eps,
-            "theta0": model.theta0,
-            "e": model.e,
-            "one_minus_e": model.delta,
-            "L": model.L,
-            "N": model.N,
-            "M": model.M,
-            "mode": int(params.mode),
-            "k_mode": float(model.k[params.mode]),
-            "stepper": params.stepper,
-            "adaptive": adaptive,
-            "beyond_validity": float(params.nu_limit) > NU_MAX,
-            "max_rate": lam_max,
-            "max_decay_rate": re_max,
-            "dt_requested": dt0,
-        }
-    )
-    stats = {"steps": 0, "rejected": 0, "dt_min": math.inf, "dt_max": 0.0}
-    ts, cs, ms, fs = [], [], [], []
-
-    def record(t, S):
-        c = model.to_coeffs(S)
-        ts.append(t)
-        cs.append(c)
-        ms.append(S[0, 0].real * model.L / model.N)
-        if params.store_fields:
-            fs.append(model.to_physical(S))
-        if progress is not None:
-            progress(t, c)
-
-    def result(status="ok"):
-        info.update(stats)
-        info["dt"] = stats["dt_max"] if stats["steps"] else dt0
-        info["dt_times_max_rate"] = info["dt"] * lam_max
-        info["wall_seconds"] = _time.perf_counter() - t0
-        return Result(
-            t=np.array(ts),
-            coeffs=np.array(cs),
-            mass=np.array(ms),
-            fields=np.array(fs) if params.store_fields else None,
-            info=dict(info),
-            status=status,
-        )
-
-    def fail(msg):
-        raise BlowUpError(msg, result(msg))
-
-    def took(h, n=1):
-        stats["steps"] += n
-        stats["dt_min"] = min(stats["dt_min"], h)
-        stats["dt_max"] = max(stats["dt_max"], h)
-
-    t0 = _time.perf_counter()
-    record(0.0, S)
-    J = 12
-    level = 0
-    for j_int, length in intervals:
-        t_start = j_int * out_every
+    rec.record(0.0, S)
+    for t_start, length in intervals:
         n_per = max(1, math.ceil(length / dt0 - 1e-9))
         h = length / n_per
-        if not adaptive:
-            step = stepper(h)
-            for n in range(n_per):
-                try:
-                    S = step(S)
-                except _Unphysical as exc:
-                    fail(f"blow-up at t={t_start + n * h:.6g}: {exc}")
-            took(h, n_per)
+        if adaptive:
+            S, where, why = controller.advance(S, n_per, h)
         else:
-            unit_end = n_per << J  # position in units of h / 2^J
-            q, since_check = 0, 0
-            ck = (S, 0)
-            while q < unit_end:
-                hj = h / 2**level
-                try:
-                    if since_check == 0:
-                        Sa = stepper(hj)(S)
-                        Sb = stepper(0.5 * hj)(stepper(0.5 * hj)(S))
-                        if not (np.all(np.isfinite(Sa)) and np.all(np.isfinite(Sb))):
-                            raise _Unphysical("non-finite field values")
-                        err = np.abs(Sa - Sb).max() / max(np.abs(Sb - S0).max(), 1e-300)
-                        if err > params.tol and level < J:
-                            level += 1
-                            stats["rejected"] += 1
-                            continue
-                        S = Sb
-                        took(0.5 * hj, 2)
-                        q += 1 << (J - level)
-                        ck = (S, q)
-                        since_check = params.check_every
-                        if err < params.tol / 64 and level > 0 and q % (1 << (J - level + 1)) == 0:
-                            level -= 1
-                    else:
-                        S = stepper(hj)(S)
-                        took(hj)
-                        q += 1 << (J - level)
-                        since_check -= 1
-                except _Unphysical as exc:
-                    if level >= J:
-                        fail(f"blow-up at t={t_start + q * h / 2**J:.6g} (step halved {J} times): {exc}")
-                    S, q = ck
-                    level += 1
-                    stats["rejected"] += 1
-                    since_check = 0
-            if params.stepper == "etdrk4" and len(cache) > 64:
-                cache.clear()
+            S, where, why = _fixed_steps(steppers, S, n_per, h)
+        if where is not None:
+            fail(f"blow-up at t={t_start + where:.6g}{why}", t_start + where)
         t_now = t_start + length
         if not np.all(np.isfinite(S)):
-            fail(f"blow-up by t={t_now:.6g}: non-finite values")
+            fail(f"blow-up by t={t_now:.6g}: non-finite values", t_now)
         msg = _resolution_message(model, S, params.resolution_tol, t_now)
         if msg:
-            fail(msg)
-        record(t_now, S)
-    return result()
+            fail(msg, t_now)
+        rec.record(t_now, S)
+    return rec.result()
 
 
 # ----------------------------------------------------------------------------------------------------
-# Command-line helpers (wired into `shearband hydro1d` by solver/cli.py)
+# Command-line helpers (wired into `shearband hydro1d` by cli/main.py)
 # ----------------------------------------------------------------------------------------------------
-def add_hydro1d_arguments(parser) -> None:
+def add_hydro1d_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the hydro1d options to an argparse parser."""
-    import argparse
-
     a = parser.add_argument
     a("--nu0", type=float, required=True, help="mean area fraction, 0 < nu0 < 0.7")
     a("--eps", type=float, default=0.01, help="shear rate (default 0.01)")
@@ -864,6 +851,13 @@ def add_hydro1d_arguments(parser) -> None:
         help="step-doubling step-size control (see --tol); default on for etdrk4, off for rk4",
     )
     a("--tol", type=float, default=1e-8, help="local relative error per step for --adaptive (default 1e-8)")
+    a(
+        "--error-check-steps",
+        dest="error_check_steps",
+        type=int,
+        default=10,
+        help="steps between two step-doubling error checks for --adaptive (default 10)",
+    )
     a("--t-end", dest="t_end", type=float, default=1.0e4)
     a("--mode", type=int, default=1, help="Fourier mode m of the disturbance and of the output (default 1)")
     a("--init-field", dest="init_field", default="eigen", choices=("eigen",) + FIELDS)
@@ -873,13 +867,13 @@ def add_hydro1d_arguments(parser) -> None:
     a("--json", action="store_true", help="JSON output")
 
 
-def params_from_args(args) -> Hydro1DParams:
+def params_from_args(args: argparse.Namespace) -> Hydro1DParams:
     names = [f.name for f in Hydro1DParams.__dataclass_fields__.values()]
     kw = {n: getattr(args, n) for n in names if hasattr(args, n)}
     return Hydro1DParams(**kw).validate()
 
 
-def main_hydro1d(args, out=None) -> int:
+def main_hydro1d(args: argparse.Namespace, out: TextIO | None = None) -> int:
     """Run from parsed arguments; prints a table (or JSON).  Returns the exit status: 0 ok, 2 bad parameter
     (one-line message on stderr), 3 blow-up (message, plus the partial time series)."""
     import sys
@@ -909,10 +903,10 @@ def main_hydro1d(args, out=None) -> int:
         status = 0
         try:
             res = simulate(p)
-        except BlowUpError as exc:
+        except BlowUp as exc:
             print(f"error: {exc}", file=sys.stderr)
-            res, status = exc.result, 3
-    except Hydro1DParamError as exc:
+            res, status = exc.partial, 3
+    except ParameterError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     _print(res.summary(), res, args, out)
@@ -956,10 +950,3 @@ def _jsonable(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     return str(o)
-
-
-def params_dict(p: Hydro1DParams) -> dict:
-    d = asdict(p)
-    d.pop("initial", None)
-    d["amplitude"] = [complex(p.amplitude).real, complex(p.amplitude).imag]
-    return d

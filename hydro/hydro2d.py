@@ -33,18 +33,26 @@ Numerics
   -t_r/2, and the modes pushed out of the band (|n - m| > My, the most strongly sheared) are dropped.  Lab
   values of a field whose dropped modes vanish are unchanged (the relabelling is exact).
 * Time stepping: exponential RK4 (Cox & Matthews 2002) on d u/ds = L(K(s)) u + N(u, s), u = state - phi_0,
-  with L the 4x4 linearisation at phi_0 of every retained mode.  L depends on s through K(s); it is
-  frozen at the midpoint of each step and the rest, (L(K(s)) - L(K(s_mid))) u, stays in N, which the
-  scheme integrates to fourth order (the measured order is 4).  The blocks are real after the change of
-  basis (u', w) -> -i (u', w), so the phi-functions of h L are computed per step for all modes at once by
-  Horner's rule on h L / 2^j and j doublings (real 4x4 products).  The sound modes (fast, weakly damped at
-  small K) and the stiff viscous / conductive decay at large K are integrated exactly; the step is limited
-  only by the accuracy of the nonlinear and shear-time-dependent remainder.
-* FFTs: scipy.fft (pocketfft) with ``fft_workers`` threads, forward-normalised.
+  with L the 4x4 linearisation at phi_0 of every retained mode (written out by hand from Eqs. (1)-(6)).
+  L depends on s through K(s); it is frozen at the midpoint of each step and the rest,
+  (L(K(s)) - L(K(s_mid))) u, stays in N, which the scheme integrates to fourth order (measured order 3.7-4.0
+  for dt <= 0.04 / eps).  The blocks are real after the change of basis (u', w) -> -i (u', w), so the
+  phi-functions of h L are computed per step for all modes at once by Horner's rule on h L / 2^j and j
+  doublings (real 4x4 products, about a third of a step).  The sound modes (fast, weakly damped at small K)
+  and the stiff viscous / conductive decay at large K (rates up to ~100 at 256^2, where explicit RK4 needs
+  dt < 0.026) are integrated exactly; the error comes from the explicit remainder, mostly the shear-time
+  dependence of L (it is the same for a linear disturbance; a fourth-order Magnus average in place of the
+  midpoint value does not reduce it).  The default dt = 0.02 / eps leaves a density error of ~1e-6 of the
+  disturbance after t = 400 (32^2, eps = 0.01), 3e-7 after t = 1000 (64^2).
+* FFTs: scipy.fft (pocketfft) with ``fft_workers`` threads, forward-normalised (as fast as numpy.fft here, a
+  little faster at 64^2 and 256^2; a second worker does not pay on a shared two-core machine).
 
 Public API: ``Hydro2DParams`` (``validate()`` raises ``ParameterError``), ``Hydro2D`` (the model: ``rhs``,
-``linear_block``, conversions, diagnostics), ``ETDRK4`` (the integrator: ``advance``, ``state`` /
-``set_state``), ``run`` (advance to output times, callback at each, raises ``BlowUp``).
+``linear_block`` / ``band_blocks``, ``to_physical`` / ``from_physical`` (sheared frame), ``to_lab`` /
+``from_lab`` (lab frame at any frame time), ``remap``, ``mass``, ``density_profile``, ``x_variance``,
+``resolution_message``, seeds ``base_state`` / ``mode_state`` / ``perturbed_state``), ``ETDRK4`` (the
+integrator: ``advance``, ``lab_fields``, ``state`` / ``set_state`` for bit-identical resumes), ``run``
+(advance to output times, callback(t, lab fields) at each, raises ``BlowUp``).
 """
 
 from __future__ import annotations
@@ -63,10 +71,11 @@ from .transport import NU_MAX, SQ2PI, SQPI2, finite_real, integer, resolve_balan
 __all__ = ["ETDRK4", "FIELDS", "Hydro2D", "Hydro2DParams", "run"]
 
 FIELDS = ("nu", "u", "w", "theta")
-MAX_N = 1024  # grid points per direction
+MAX_N = 2048  # grid points per direction
 MAX_POINTS = 2**20  # Nx * Ny
 MAX_LENGTH = 1.0e6  # box side in units of d
 MAX_STEPS = 10**8  # steps of one advance
+DT_EPS = 0.02  # default step: dt = DT_EPS / eps
 
 
 @dataclass(frozen=True)
@@ -77,9 +86,10 @@ class Hydro2DParams:
     eps          shear rate (units (2d/U)^-1), 0 < eps <= 1
     theta0 / e   homogeneous temperature / restitution coefficient (the other follows from the energy balance)
     Lx, Ly       box sides in units of d (default 2/eps each, the paper's square), at most 1e6
-    Nx, Ny       grid points (even, 8..1024, Nx * Ny <= 2^20); modes 0 <= m <= (Nx-1)//3, |n| <= (Ny-1)//3
-    dt           largest time step of the integrator (units 2d/U); steps are shortened to land on remaps and
-                 output times
+    Nx, Ny       grid points (even, 8..2048, Nx * Ny <= 2^20); modes 0 <= m <= (Nx-1)//3, |n| <= (Ny-1)//3
+    dt           largest time step of the integrator (units 2d/U; None: 0.02 / eps, i.e. 2 at the paper's
+                 eps = 0.01, where the density error of a run is ~1e-7 of the disturbance after t = 1000 at
+                 64^2); steps are shortened to land on remaps and output times
     nu_limit     blow-up when nu reaches it (default 0.7, validity limit of g); values up to 1 go beyond
                  the stated validity of the model
     resolution_tol  blow-up at an output if the outer third of the band holds more than this fraction of
@@ -95,7 +105,7 @@ class Hydro2DParams:
     Ly: float | None = None
     Nx: int = 64
     Ny: int = 64
-    dt: float = 4.0
+    dt: float | None = None
     nu_limit: float = NU_MAX
     resolution_tol: float | None = 1.0e-3
     fft_workers: int = 1
@@ -124,9 +134,8 @@ class Hydro2DParams:
                 raise ParameterError(f"{name}={v}: must be even")
         if self.Nx * self.Ny > MAX_POINTS:
             raise ParameterError(f"Nx*Ny={self.Nx * self.Ny}: must be at most {MAX_POINTS} (memory cap)")
-        dt = finite_real("dt", self.dt)
-        if not 0.0 < dt <= 1e4:
-            raise ParameterError(f"dt={dt:g}: must satisfy 0 < dt <= 1e4")
+        if self.dt is not None and not 0.0 < finite_real("dt", self.dt) <= 1e4:
+            raise ParameterError(f"dt={self.dt:g}: must satisfy 0 < dt <= 1e4")
         if not NU_MAX <= finite_real("nu_limit", self.nu_limit) < 1.0:
             raise ParameterError(f"nu_limit={self.nu_limit:g}: must satisfy 0.7 <= nu_limit < 1")
         if self.resolution_tol is not None and not 0.0 < finite_real("resolution_tol", self.resolution_tol) < 1.0:
@@ -152,6 +161,7 @@ class Hydro2D:
         self.Nx, self.Ny = int(params.Nx), int(params.Ny)
         self.Mx, self.My = (self.Nx - 1) // 3, (self.Ny - 1) // 3
         self.t_r = self.Lx / (self.eps * self.Ly)
+        self.dt = DT_EPS / self.eps if params.dt is None else float(params.dt)
         self.nu_limit = float(params.nu_limit)
         self.workers = int(params.fft_workers)
         m = np.arange(self.Mx + 1)
@@ -210,6 +220,16 @@ class Hydro2D:
         F = np.zeros(S.shape[:-2] + (self.Ny, self.Nx // 2 + 1), complex)
         F[..., : Mx + 1] = Sx
         return sfft.irfft(F, n=self.Nx, axis=-1, norm="forward", workers=self.workers)
+
+    def from_lab(self, f: np.ndarray, s: float) -> np.ndarray:
+        """Band state of fields (4, Ny, Nx) on the lab grid at frame time s (inverse of ``to_lab`` on the band)."""
+        f = np.asarray(f, float)
+        if f.shape[-2:] != (self.Ny, self.Nx):
+            raise ParameterError(f"fields: shape {f.shape} must end with (Ny, Nx) = ({self.Ny}, {self.Nx})")
+        Sx = sfft.rfft(f, axis=-1, norm="forward", workers=self.workers)[..., : self.Mx + 1]
+        Sx = Sx * np.where(self.m % 2 == 0, 1.0, -1.0) * np.exp(1j * self.kx[None, :] * self.eps * s * self.y[:, None])
+        rows = np.exp(-1j * self.ky[:, None] * self.y[None, :]) / self.Ny  # (2My+1, Ny)
+        return np.einsum("...jm,nj->...nm", Sx, rows)
 
     def base_state(self) -> np.ndarray:
         """phi_0 = (nu0, u' = 0, w = 0, theta0)."""
@@ -316,8 +336,8 @@ class Hydro2D:
         big = a.max()
         if big > 0.0 and a[outer].max() > tol * big:
             return (
-                f"under-resolved: the outer third of the band holds {a[outer].max() / big:.2e} of the largest mode "
-                f"(> resolution_tol={tol:g}); increase Nx, Ny"
+                f"under-resolved (increase Nx, Ny): the outer third of the band holds {a[outer].max() / big:.2e} "
+                f"of the largest mode (> resolution_tol={tol:g})"
             )
         return ""
 
@@ -442,14 +462,17 @@ class ETDRK4:
     exactly zero), so the mass is conserved bit for bit.
     """
 
-    def __init__(self, model: Hydro2D, S: np.ndarray, t: float = 0.0, dt: float | None = None):
+    def __init__(self, model: Hydro2D, S: np.ndarray, dt: float | None = None):
+        """Start at t = 0 (sheared frame = lab frame) from the band state S; ``dt`` overrides the model's step.
+        A run resumes from a checkpoint with ``set_state``."""
         self.model = model
-        self.dt = float(model.params.dt if dt is None else finite_real("dt", dt))
-        if self.dt <= 0.0:
-            raise ParameterError(f"dt={self.dt:g}: must be > 0")
+        dt = model.dt if dt is None else finite_real("dt", dt)
+        if not dt > 0.0:
+            raise ParameterError(f"dt={dt:g}: must be > 0")
+        self.dt = dt
         self.S0 = model.base_state()
         self._d = np.array([1.0, -1j, -1j, 1.0])[:, None]  # u -> D^-1 u
-        self.set_state({"S": S, "t": t, "step": 0, "remaps": round(t / model.t_r)})
+        self.set_state({"S": S, "t": 0.0, "step": 0, "remaps": 0})
 
     # -- state -----------------------------------------------------------------------------------------
     def state(self) -> dict:
@@ -457,11 +480,19 @@ class ETDRK4:
         return {"S": self.S.copy(), "t": self.t, "step": self.steps, "remaps": self.remaps}
 
     def set_state(self, st: dict) -> None:
+        """Restore a ``state()`` (the frame time t - remaps t_r must lie in [-t_r/2, t_r/2])."""
         S = np.array(st["S"], complex)
         if S.shape != (4,) + self.model.band_shape:
             raise ParameterError(f"state S: shape {S.shape} must be {(4,) + self.model.band_shape}")
-        self.S, self.t = S, float(st["t"])
-        self.steps, self.remaps = int(st["step"]), int(st["remaps"])
+        t, remaps = finite_real("t", st["t"]), int(st["remaps"])
+        if abs(t - remaps * self.model.t_r) > 0.5 * self.model.t_r * (1.0 + 1e-12):
+            raise ParameterError(f"state: t={t:g} with remaps={remaps} is outside the remap period")
+        self.S, self.t = S, t
+        self.steps, self.remaps = int(st["step"]), remaps
+
+    def lab_fields(self) -> np.ndarray:
+        """The current fields (4, Ny, Nx) (nu, u', w, theta) on the lab grid."""
+        return self.model.to_lab(self.S, self.s)
 
     @property
     def s(self) -> float:
@@ -546,10 +577,14 @@ def run(
         except BlowUp as exc:
             exc.partial = last_good
             raise
-        fields = model.to_lab(integrator.S, integrator.s)
-        msg = model.physical_message(fields[0], fields[3]) or model.resolution_message(integrator.S)
+        fields = integrator.lab_fields()
+        where = f"at t={integrator.t:.6g} (step {integrator.steps})"
+        msg = model.physical_message(fields[0], fields[3])
         if msg:
-            raise BlowUp(f"at t={integrator.t:.6g}: {msg}", integrator.steps, integrator.t, last_good)
+            raise BlowUp(f"blow-up {where}: {msg}", integrator.steps, integrator.t, last_good)
+        msg = model.resolution_message(integrator.S)
+        if msg:
+            raise BlowUp(f"{msg} {where}", integrator.steps, integrator.t, last_good)
         last_good = integrator.state()
         if callback is not None:
             callback(integrator.t, fields)

@@ -34,18 +34,18 @@ SQPI2 = math.sqrt(math.pi / 2.0)
 TRANSPORT_NAMES = ("g", "p", "xi", "eta", "kappa", "lambda")
 
 
-def g_radial(nu):
+def g_radial(nu: np.ndarray | float) -> np.ndarray | float:
     """Radial distribution function at contact, Eq. (7): g = (1 - 7 nu/16) / (1 - nu)^2, nu < 0.7."""
     return (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
 
 
-def d_nu2g(nu):
+def d_nu2g(nu: np.ndarray | float) -> np.ndarray | float:
     """d(nu^2 g)/d nu, differentiated by hand from Eq. (7)."""
     a = 1.0 - 7.0 * nu / 16.0
     return (2.0 * nu * a - 7.0 * nu**2 / 16.0) / (1.0 - nu) ** 2 + 2.0 * nu**2 * a / (1.0 - nu) ** 3
 
 
-def transport(nu, e: float, one_minus_e: float | None = None) -> dict:
+def transport(nu: np.ndarray | float, e: float, one_minus_e: float | None = None) -> dict:
     """Table 1: p, xi, eta, kappa, lambda (and g) at area fraction ``nu`` and restitution ``e``.
 
     ``one_minus_e`` may be passed to carry 1 - e at full relative precision (it only enters lambda).

@@ -1,4 +1,4 @@
-"""Tests of the 1D direct simulation of the full hydrodynamics, solver/hydro1d.py (issue 3, independent check).
+"""Tests of the 1D direct simulation of the full hydrodynamics, hydro/hydro1d.py (the independent check).
 
 All fast (the whole file runs in well under a minute)."""
 
@@ -13,9 +13,7 @@ import numpy as np
 import pytest
 
 from shearband.hydro.hydro1d import (
-    BlowUpError,
     Hydro1D,
-    Hydro1DParamError,
     Hydro1DParams,
     add_hydro1d_arguments,
     d_nu2g,
@@ -25,6 +23,8 @@ from shearband.hydro.hydro1d import (
     theta0_from_e,
     transport,
 )
+from shearband.rundir.errors import BlowUp, ParameterError
+from tests.references import hydrodynamics as ref
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -123,6 +123,31 @@ def test_y_momentum_conserved():
     assert np.abs((nu * w).mean(axis=1)).max() < 1e-14
     pu = (nu * u).mean(axis=1)
     assert np.abs(pu - pu[0]).max() < 1e-12 * np.abs(u).max()
+
+
+@pytest.mark.parametrize("nu0,theta0,eps", [(0.3, 1.0, 0.01), (0.45, 2.0, 0.05)])
+def test_rhs_matches_reference_rhs_1d_on_smooth_fields(nu0, theta0, eps):
+    """tests/references/hydrodynamics.rhs_1d keeps the whole grid spectrum of every product, hydro1d truncates the
+    fluxes to the 2/3 band: for small smooth fields on a fine grid the truncated tail is below round-off, so the
+    band projections agree to round-off (for theta ~1e-12 of its right-hand side: round-off of the O(theta0^(3/2))
+    terms of Eq. (3) that cancel between heating and dissipation)."""
+    md = Hydro1D(Hydro1DParams(nu0=nu0, theta0=theta0, eps=eps, N=96))
+    k = 2 * np.pi / md.L
+    y = md.y
+    fields = np.array(
+        [
+            nu0 + 1e-3 * np.cos(k * y) + 5e-4 * np.sin(2 * k * y + 0.4),
+            1e-3 * np.sin(k * y + 1.0) - 4e-4 * np.cos(3 * k * y),
+            7e-4 * np.cos(2 * k * y + 0.2) + 3e-4 * np.sin(k * y),
+            md.theta0 * (1.0 + 2e-3 * np.sin(k * y + 0.5) - 1e-3 * np.cos(3 * k * y + 0.1)),
+        ]
+    )
+    S = md.from_physical(fields)
+    dphi = md.to_physical(S) - np.array([nu0, 0.0, 0.0, md.theta0])[:, None]
+    want = md.from_physical(ref.rhs_1d(dphi, nu0, md.e, md.theta0, eps, md.L))
+    got = md.rhs(S)
+    for i in range(4):
+        assert np.abs(got[i] - want[i]).max() < 1e-11 * np.abs(want[i]).max()
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -236,7 +261,7 @@ def test_slow_amplitude_filters_other_branches():
 
 
 def test_long_box_layering_mode_is_unstable_and_saturates_supercritically():
-    """Short version of the direct-simulation check (full runs: see the report of issue 3's DNS).
+    """Short version of the direct-simulation check (full runs: the direct-check study).
 
     nu0 = 0.5, theta0 = 1, eps = 0.01, L = 1.05 L_c (L_c = 3438.67): sigma = +1.92e-8 > 0, and the measured
     cubic coefficient b of d ln|A|/dt = sigma + b |A|^2 (A = slow-mode density amplitude, two-amplitude
@@ -358,7 +383,7 @@ def test_adaptive_etdrk4_matches_fine_rk4():
     ],
 )
 def test_validate_one_line_errors(kw, word):
-    with pytest.raises(Hydro1DParamError) as exc:
+    with pytest.raises(ParameterError) as exc:
         Hydro1DParams(**kw).validate()
     msg = str(exc.value)
     assert word in msg and "\n" not in msg
@@ -366,19 +391,19 @@ def test_validate_one_line_errors(kw, word):
 
 
 def test_no_balance_for_tiny_theta0():
-    with pytest.raises(Hydro1DParamError, match="theta0"):
+    with pytest.raises(ParameterError, match="theta0"):
         Hydro1D(Hydro1DParams(nu0=0.2, theta0=1e-12, eps=0.5))
 
 
 def test_blow_up_is_detected():
     # a density wave of amplitude 2 * 0.12 around nu0 = 0.5 crosses nu = 0.7 (limit of g) at once
     p = Hydro1DParams(nu0=0.5, theta0=1.0, eps=0.01, N=16, init_field="nu", amplitude=0.12, t_end=100.0)
-    with pytest.raises(BlowUpError, match=r"blow-up at t=0:.*nu reached .*0\.7") as exc:
+    with pytest.raises(BlowUp, match=r"blow-up at t=0:.*nu reached .*0\.7") as exc:
         simulate(p)
-    assert exc.value.result is not None and len(exc.value.result.t) == 1
+    assert exc.value.partial is not None and len(exc.value.partial.t) == 1
     # temperature driven negative
     p = Hydro1DParams(nu0=0.2, theta0=1.0, eps=0.01, N=16, init_field="theta", amplitude=0.6, t_end=100.0)
-    with pytest.raises(BlowUpError, match="theta reached"):
+    with pytest.raises(BlowUp, match="theta reached"):
         simulate(p)
 
 
