@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup run test derive bench lint clean
+.PHONY: setup run test derive studies bench lint clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -18,15 +18,20 @@ setup: $(STAMP)
 
 run: setup
 	$(BIN)/shearband linear-survey
-	$(BIN)/shearband run scenes/paper-supercritical.toml
-	$(BIN)/shearband run scenes/paper-subcritical.toml
-	@echo "Figures and summaries: runs/paper-supercritical/ and runs/paper-subcritical/ (derivation: generated/derivation.md)"
+	$(BIN)/shearband run scenes/paper-supercritical.toml --out runs/paper-supercritical --overwrite
+	$(BIN)/shearband run scenes/paper-subcritical.toml --out runs/paper-subcritical --overwrite
+	@echo "Figures and summaries: runs/*/ (derivation: generated/derivation.md)"
 
 test: setup
 	$(BIN)/python -m pytest -q
 
 derive: setup
-	$(BIN)/python -m shearband.derive
+	$(BIN)/python -m shearband.derive generate
+	$(BIN)/python -m shearband.studies.regimes
+	$(BIN)/python -m shearband.derive report
+
+studies: setup
+	$(BIN)/python -m shearband.studies.direct_check
 
 bench: setup
 	$(BIN)/python -c 'import pde' 2>/dev/null || $(BIN)/python -m pip install -q -e '.[test,bench]'

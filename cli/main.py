@@ -73,15 +73,27 @@ def _top_slow(ev: Sequence[complex], eps: float, n_slow: int) -> float:
     return max(z.real for z in sorted(ev, key=abs)[:n_slow]) / eps**2
 
 
+def _theta0(args: argparse.Namespace) -> float | None:
+    """--theta0, or 1 (the paper's temperature) when neither --theta0 nor --e is given."""
+    return 1.0 if args.theta0 is None and args.e is None else args.theta0
+
+
 def _coefficients(args: argparse.Namespace) -> None:
-    homogeneous.check_eps(args.eps)
-    if args.e is not None:
-        theta0 = homogeneous.theta0_of_e(args.nu0, args.e, args.eps)
-    else:
-        theta0 = 1.0 if args.theta0 is None else args.theta0
-    row = linear_theory.coefficient_row(args.nu0, theta0)
-    row.update(linear_theory.nonlinear_coefficients(args.nu0, theta0, args.eps))
-    _emit(row, args.json)
+    from shearband.solver import landau
+
+    _emit(_flat(landau.coefficients(args.nu0, theta0=_theta0(args), e=args.e, eps=args.eps, L=args.L)), args.json)
+
+
+def _critical_box(args: argparse.Namespace) -> None:
+    from shearband.solver import landau
+
+    _emit(_flat(landau.critical_box(args.nu0, theta0=_theta0(args), e=args.e, eps=args.eps)), args.json)
+
+
+def _flat(row: dict) -> dict:
+    """The slaved rates dict as slaved_rate_h=N keys (one level, for the table and the JSON alike)."""
+    rates = row.pop("slaved_slow_rates", {}) or {}
+    return {**row, **{f"slaved_rate_{k}": v for k, v in rates.items()}}
 
 
 def _linear_survey(args: argparse.Namespace) -> None:
@@ -179,6 +191,15 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
     s.set_defaults(func=run)
 
 
+def _state_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--nu0", type=_number("nu0"), required=True)
+    p.add_argument("--theta0", type=_number("theta0"), help="homogeneous temperature (default 1)")
+    p.add_argument("--e", type=_number("e"), help="restitution coefficient (then theta0 follows)")
+    p.add_argument("--eps", type=_number("eps"), default=0.01,
+                   help="shear rate 2d/L of the units: beta_bar = eps c3, gamma_bar = eps c5 (default 0.01)")
+    p.add_argument("--json", action="store_true")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every sub-command."""
     p = _Parser(prog="shearband", description=__doc__.splitlines()[0])
@@ -201,14 +222,16 @@ def build_parser() -> argparse.ArgumentParser:
     ln.add_argument("--json", action="store_true")
     ln.set_defaults(func=_linear)
 
-    c = sub.add_parser("coefficients", help="TDGL coefficients q_c, sigma_c, D, beta_bar, gamma_bar at nu0")
-    c.add_argument("--nu0", type=_number("nu0"), required=True)
-    c.add_argument("--theta0", type=_number("theta0"))
-    c.add_argument("--e", type=_number("e"))
-    c.add_argument("--eps", type=_number("eps"), default=0.01,
-                   help="shear rate: sets e with --e, and beta_bar = eps c3, gamma_bar = eps c5 (default 0.01)")
-    c.add_argument("--json", action="store_true")
+    c = sub.add_parser("coefficients", help="TDGL coefficients at (nu0, theta0 or e, eps, L): the critical mode,"
+                       " sigma_c, D, c3, c5, beta_bar, gamma_bar, the spectral gap")
+    _state_arguments(c)
+    c.add_argument("--L", type=_number("L"), default=None, help="box height in particle diameters (default 2/eps)")
     c.set_defaults(func=_coefficients)
+
+    cb = sub.add_parser("critical-box", help="the box height L_c where the longest harmonic turns unstable,"
+                        " with the coefficients there")
+    _state_arguments(cb)
+    cb.set_defaults(func=_critical_box)
 
     s = sub.add_parser("linear-survey", help="linear theory at the paper's two densities")
     s.add_argument("--json", action="store_true")
@@ -230,6 +253,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.func(args)
     except ParameterError as exc:
         parser.exit(EXIT_USAGE, f"shearband: error: {exc}\n")
+    except BrokenPipeError:  # the reader went away (e.g. `| head`): nothing more to say
+        sys.stderr.close()
     return 0
 
 

@@ -23,8 +23,10 @@ from . import linear, multiscale
 from .hydrodynamics import theta0
 
 DPS = 30
-EPS_PAIR = (mpmath.mpf("1e-3"), mpmath.mpf("1e-4"))
-"""c3, c5 are c3(eps)/eps^2, c5(eps)/eps^2 (units-of-t coefficients) at these eps, extrapolated to eps -> 0."""
+EPS_POINTS = (mpmath.mpf("2e-3"), mpmath.mpf("1e-3"), mpmath.mpf("5e-4"))
+"""c3, c5 are c3(eps)/eps^2, c5(eps)/eps^2 (units-of-t coefficients) at eps = these times sqrt(theta0) /
+max(1, q_c sqrt(theta0)) (the scaling theta -> s^2 theta, v -> s v, t -> t/s, eps -> s eps of Eqs. (1)-(6)
+keeps the expansion's conditioning), extrapolated to eps -> 0 by the quadratic in eps^2 through the three."""
 EPS_PAPER = 0.01
 """The paper's eps, at which the table's beta_bar = eps c3 and gamma_bar = eps c5 are given."""
 GAP_FACTOR = 3
@@ -109,29 +111,42 @@ def _slaved_slow_rates(ex: multiscale.Expansion, eps_value: mpmath.mpf) -> dict[
     return out
 
 
+def _extrapolate(xs: list, ys: list) -> object:
+    """The value at x = 0 of the polynomial through (xs, ys) (Neville)."""
+    p = list(ys)
+    for k in range(1, len(xs)):
+        for i in range(len(xs) - k):
+            p[i] = (xs[i + k] * p[i] - xs[i] * p[i + 1]) / (xs[i + k] - xs[i])
+    return p[0]
+
+
 @cache
 def nonlinear(nu_value: object, theta_value: object) -> dict[str, object]:
     """c3, c5 (eps -> 0, units of tau), their eps-error estimate, beta_bar, gamma_bar at EPS_PAPER, the gap test."""
     vals = []
     with mpmath.workdps(DPS):
-        for eps_value in EPS_PAIR:
+        th = mpmath.mpf(sp.N(theta_value, DPS))
+        q = _mode(nu_value, theta_value) * mpmath.pi
+        scale = mpmath.sqrt(th) / max(1, q * mpmath.sqrt(th))
+        points = [e * scale for e in EPS_POINTS]
+        for eps_value in points:
             ex = landau(nu_value, theta_value, eps_value)
             vals.append((ex.c[1] / eps_value**2, ex.c[2] / eps_value**2, ex))
-        ratio = (EPS_PAIR[0] / EPS_PAIR[1]) ** 2
+        x = [e**2 for e in points]
         beta = [mpmath.re(v[0]) for v in vals]
         gamma = [mpmath.re(v[1]) for v in vals]
-        b0 = beta[1] + (beta[1] - beta[0]) / (ratio - 1)
-        g0 = gamma[1] + (gamma[1] - gamma[0]) / (ratio - 1)
-        ex = vals[1][2]
-        sigma_c = mpmath.re(ex.lam) / EPS_PAIR[1] ** 2
-        rates = _slaved_slow_rates(ex, EPS_PAIR[1])
+        b0, g0 = _extrapolate(x, beta), _extrapolate(x, gamma)
+        b_lo, g_lo = _extrapolate(x[1:], beta[1:]), _extrapolate(x[1:], gamma[1:])
+        ex = vals[-1][2]
+        sigma_c = mpmath.re(ex.lam) / points[-1] ** 2
+        rates = _slaved_slow_rates(ex, points[-1])
         slowest = max(rates, key=lambda k: rates[k])
         gap = rates[slowest] / float(sigma_c) if sigma_c < 0 else -rates[slowest] / float(sigma_c)
         return {
             "c3": _f(b0),
             "c5": _f(g0),
-            "c3_eps_error": _f(abs(b0 - beta[1])),
-            "c5_eps_error": _f(abs(g0 - gamma[1])),
+            "c3_eps_error": _f(abs(b0 - b_lo)),
+            "c5_eps_error": _f(abs(g0 - g_lo)),
             "beta_bar": _f(EPS_PAPER * b0),
             "gamma_bar": _f(EPS_PAPER * g0),
             "slaved_slow_rates": rates,
@@ -207,7 +222,8 @@ def conventions() -> dict[str, str]:
         "(-p, 0, 0, theta0 p'); left vectors Lk dual, Lk R = 1",
         "c3, c5": "coefficients of A|A|^2 and A|A|^4 in dA/dtau for A the density amplitude of the q_c mode "
         "(r[0] = 1): lim eps->0 of c3(eps)/eps^2 and c5(eps)/eps^2, the units-of-t coefficients of the amplitude "
-        "expansion (multiscale.py), Richardson-extrapolated from eps = 1e-3, 1e-4",
+        "expansion (multiscale.py), extrapolated to eps -> 0 by the quadratic in eps^2 through eps = (2, 1, 0.5)"
+        " 1e-3 sqrt(theta0) / max(1, q_c sqrt(theta0))",
         "beta_bar, gamma_bar": f"the paper's rescaled coefficients of Eqs. (11), (12), (16), (17) (amplitude "
         f"A/eps^(1/2)): beta_bar = eps c3, gamma_bar = eps c5, given at eps = {EPS_PAPER}",
         "gap_ok": f"every slaved slow mode (slaved_slow_rates, units of tau) decays >= {GAP_FACTOR} x faster "

@@ -127,18 +127,3 @@ def source() -> str:
         '"""(field, number of y-derivatives) of the arguments of rhs before e and Delta, in order."""\n\n\n'
     )
     return emit.header("shearband.derive.layering_code", inputs=INPUTS) + head + body
-
-
-def write(out: object) -> object:
-    """Write generated/layering.py into the directory ``out``; returns the path."""
-    from pathlib import Path
-
-    path = Path(out) / OUTPUT  # type: ignore[arg-type]
-    path.write_text(source())
-    return path
-
-
-if __name__ == "__main__":
-    from .pipeline import GENERATED
-
-    print(write(GENERATED))

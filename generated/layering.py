@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.layering_code (run `make derive`).
-# Inputs: derive/emit.py derive/hydrodynamics.py derive/layering_code.py derive/multiscale.py derive/transport.py, sha256 bc6e891ec6b3168c2e7a7ad95455092f1e224fc937943c8af9986c62cc1a0be7
+# Inputs: derive/emit.py derive/hydrodynamics.py derive/layering_code.py derive/multiscale.py derive/transport.py, sha256 188092f7816486fe6551a0b23944668d7e761eae9dd4905a8709038b4fef1a8d
 # SymPy 1.14.0
 """Layering right-hand side of Eqs. (1)-(3), type-generic (+ - * / ** only): runs on floats,
 complex numbers, numpy arrays or truncated power series.

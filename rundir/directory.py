@@ -60,6 +60,14 @@ def check_location(text: str | os.PathLike) -> Path:
     return path
 
 
+def _older_run(path: Path) -> bool:
+    """A run directory written before run.json existed: its summary.json names the run format."""
+    try:
+        return '"format": "shearband-run/' in (path / "summary.json").read_text()[:100_000]
+    except OSError:
+        return False
+
+
 class RunDirectory:
     """One locked run directory. ``mode``: "new" (missing or empty), "overwrite" or "resume"."""
 
@@ -117,7 +125,7 @@ class RunDirectory:
                 f"run directory {str(self.path)!r} is not empty ({len(others)} entries): use --overwrite to"
                 " replace the run there, --resume to continue it, or another --out"
             )
-        if not is_run:
+        if not (is_run or _older_run(self.path)):
             raise RunDirectoryError(
                 f"--overwrite refused: {str(self.path)!r} is not a run directory (no {MARKER}); clear it yourself"
             )

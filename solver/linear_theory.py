@@ -6,14 +6,12 @@ evaluated in floats from the generated functions, for any (nu0, theta0).
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
 
 from shearband.generated import model
 
-from . import tables
 from .homogeneous import HomogeneousState, check_nu0, check_theta0
 
 N_MODES = 8
@@ -57,38 +55,3 @@ def coefficient_row(nu0: float, theta0: float = 1.0) -> dict[str, float]:
         "dsigma_dq": float(np.real(s["dsigma"])),
         "D": float(-np.real(s["d2sigma"]) / 2),
     }
-
-
-def nonlinear_coefficients(nu0: float, theta0: float = 1.0, eps: float = 0.01) -> dict[str, object]:
-    """c3, c5 (tau units), beta_bar = eps c3, gamma_bar = eps c5 and gap_ok at nu0 from generated/coefficients.json.
-
-    Tabulated at theta0 = 1 in the paper's box. Between table rows (every 0.005) the values are interpolated
-    with a 4-point Lagrange cubic in nu0, and `*_interpolation_error` is its difference from the 3-point
-    quadratic through the nearest rows.
-    """
-    if abs(theta0 - 1.0) > 1e-12:
-        return {"c3": None, "c5": None, "note": "c3, c5 are tabulated at theta0 = 1 only"}
-    rows = json.loads(tables.COEFFICIENTS_JSON.read_text())["table"]
-    nus = np.array([r["nu0"] for r in rows])
-    exact = np.flatnonzero(np.abs(nus - nu0) < 1e-9)
-    if exact.size:
-        r = rows[int(exact[0])]
-        out: dict[str, object] = {"c3": r["c3"], "c5": r["c5"], "gap_ok": r["gap_ok"]}
-    elif not nus[0] <= nu0 <= nus[-1]:
-        return {"c3": None, "c5": None, "note": f"c3, c5 are tabulated for {nus[0]:g} <= nu0 <= {nus[-1]:g}"}
-    else:
-        i = int(np.clip(np.searchsorted(nus, nu0) - 2, 0, len(nus) - 4))
-        out = {}
-        for key in ("c3", "c5"):
-            y = np.array([rows[j][key] for j in range(i, i + 4)])
-            x = nus[i : i + 4]
-            cubic = float(np.polyval(np.polyfit(x, y, 3), nu0))
-            near = np.argsort(np.abs(x - nu0))[:3]
-            quad = float(np.polyval(np.polyfit(x[near], y[near], 2), nu0))
-            out[key] = cubic
-            out[f"{key}_interpolation_error"] = abs(cubic - quad)
-        out["gap_ok"] = all(rows[j]["gap_ok"] for j in range(i, i + 4))
-    out["eps"] = eps
-    out["beta_bar"] = eps * float(out["c3"])  # type: ignore[arg-type]
-    out["gamma_bar"] = eps * float(out["c5"])  # type: ignore[arg-type]
-    return out

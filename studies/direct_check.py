@@ -1,6 +1,6 @@
-"""Verification stage (not derivation): the amplitude expansion against a direct simulation.
+"""The amplitude expansion (derive/multiscale.py) against a direct simulation of the full 1D equations.
 
-The direct simulation is solver/hydro1d.py, a numpy pseudo-spectral integration of the full 1D
+The direct simulation is hydro/hydro1d.py, a numpy pseudo-spectral integration of the full 1D
 equations (1)-(6) written from the paper without reading derive/. Each case starts either ON the
 slow manifold of the expansion (the truncated series phi(A0) of multiscale.py) or from the pure
 slow eigenmode, measures the amplitude A(t) = l . c_1(t) (l the left eigenvector: by the amplitude
@@ -121,8 +121,13 @@ def run(case: Case) -> dict[str, object]:
     }
 
 
-def direct_check_document() -> dict[str, object]:
-    """generated/direct_check.json: every case, rounded for reproducible text."""
+INPUTS = ("studies/direct_check.py", "hydro/hydro1d.py", "derive/multiscale.py", "derive/hydrodynamics.py",
+          "derive/transport.py", "derive/homogeneous.py")
+"""The files the result depends on (its stamp)."""
+
+
+def document() -> dict[str, object]:
+    """studies/results/direct_check.json: every case, rounded for reproducible text."""
 
     def rnd(x: object) -> object:
         if isinstance(x, float):
@@ -165,3 +170,16 @@ def direct_svg(doc: dict) -> str:
     fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": "shearband.studies.direct_check"})
     plt.close(fig)
     return buf.getvalue()
+
+
+def main() -> None:
+    """Rerun every case; write studies/results/direct_check.json and direct_check.svg."""
+    from . import artefact
+
+    doc = document()
+    artefact.write_json(artefact.RESULTS / "direct_check.json", doc, "shearband.studies.direct_check", INPUTS)
+    (artefact.RESULTS / "direct_check.svg").write_text(direct_svg(doc))
+
+
+if __name__ == "__main__":
+    main()

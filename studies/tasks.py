@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import ast
 import hashlib
-import importlib.util
-import math
 import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -23,8 +21,6 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent  # the folder holding solver/, hydro/, generated/, studies/, ...
 PACKAGE = "shearband"
 
-# The coefficients command uses solver/landau.py once it exists, else linear_theory (one line to switch).
-USE_LANDAU = importlib.util.find_spec("shearband.solver.landau") is not None
 
 Kind = str  # "float" (int accepted, stored as float), "int", "str", "bool", "scalar" (any of those, as given)
 KINDS = ("float", "int", "str", "bool", "scalar")
@@ -143,26 +139,14 @@ COEFFICIENT_PARAMS = {"nu0": "float", "theta0": "float", "e": "float", "eps": "f
 
 
 def coefficients(params: dict) -> dict:
-    """TDGL coefficients at (nu0, theta0 | e, eps, L), theta0 = 1 if neither theta0 nor e is given:
-    solver/landau.py, or linear_theory (box L = 2/eps only) where that module does not exist."""
+    """TDGL coefficients at (nu0, theta0 | e, eps, L) from solver/landau.py; theta0 = 1 if neither theta0 nor e
+    is given, as `shearband coefficients`."""
+    from shearband.solver import landau
+
     p = dict(params)
     if "theta0" not in p and "e" not in p:
-        p["theta0"] = 1.0  # the paper's temperature, as `shearband coefficients`
-    if USE_LANDAU:
-        from shearband.solver import landau
-
-        return landau.coefficients(**p)
-    from shearband.rundir.errors import ParameterError
-    from shearband.solver import linear_theory
-
-    nu0, eps, theta0 = p.pop("nu0"), p.pop("eps", 0.01), p.pop("theta0", None)
-    if p.get("e") is not None or theta0 is None:
-        raise ParameterError("e needs solver/landau.py: linear_theory takes theta0 only")
-    if p.get("L") is not None and not math.isclose(p["L"], 2 / eps, rel_tol=1e-12):
-        raise ParameterError(f"L = {p['L']} needs solver/landau.py: linear_theory knows the box L = 2/eps only")
-    row = linear_theory.coefficient_row(nu0, theta0)
-    row.update(linear_theory.nonlinear_coefficients(nu0, theta0))
-    return row
+        p["theta0"] = 1.0
+    return landau.coefficients(**p)
 
 
 # --- hydro1d ---------------------------------------------------------------------------------------------
@@ -234,8 +218,8 @@ COMMANDS: dict[str, Command] = {
         run=coefficients,
         params=lambda: dict(COEFFICIENT_PARAMS),
         required=("nu0",),
-        modules=("shearband.solver.landau",) if USE_LANDAU else ("shearband.solver.linear_theory",),
-        data=() if USE_LANDAU else ("generated/coefficients.json",),
+        modules=("shearband.solver.landau",),
+        data=(),
         plot_y=("sigma_c",),
     ),
     "hydro1d": Command(

@@ -214,7 +214,7 @@ def test_a_tiny_hydro1d_sweep_in_process_measures_the_slow_linear_rate(tmp_path)
     rep = sweep.run_sweep(sweep.load(write(tmp_path, text)), out=tmp_path / "out", workers=0, stream=quiet())
     assert rep.table["N"].dtype == "int64"
     t = rep.table.set_index("N")
-    assert t.loc[15, "status"] == "failed" and "N=15: must be an even integer" in t.loc[15, "error"]
+    assert t.loc[15, "status"] == "failed" and "N=15: must be even" in t.loc[15, "error"]
     assert t.loc[16, "status"] == "ok"
     row = t.loc[16]
     assert row["abs_A_final"] < row["abs_A_initial"]
@@ -272,8 +272,8 @@ def test_a_run_sweep_of_a_scene_reruns_when_the_scene_file_changes(tmp_path):
 
 
 def test_the_code_version_covers_the_modules_a_command_imports():
-    entry = "solver/landau.py" if tasks.USE_LANDAU else "solver/linear_theory.py"
-    assert {entry, "generated/model.py", "studies/tasks.py"} <= set(tasks.get("coefficients").source_files())
+    assert {"solver/landau.py", "generated/layering.py", "studies/tasks.py"} <= set(
+        tasks.get("coefficients").source_files())
     assert "hydro/hydro1d.py" in tasks.get("hydro1d").source_files()
     own = set(tasks._closure(("shearband.studies.sweep",)))  # follows `from . import` and absolute imports
     assert {"studies/sweep.py", "studies/tasks.py", "rundir/errors.py"} <= own
