@@ -180,17 +180,25 @@ class Resolution:
 
 
 def _derived_row(scene: Scene) -> tuple[dict, str]:
-    """sigma_c, D, c3, c5 of the scene's (nu0, theta0) in the paper's box, and the label of their source."""
-    if scene.L is not None and abs(scene.eps * scene.L - 2.0) > 1e-12:
-        raise SceneError(
-            f"derived coefficients are tabulated for the paper's box L = 2/eps only (physics.L = {scene.L:g});"
-            " give them with coefficients.source = 'explicit'"
-        )
+    """sigma_c, D, c3, c5 of the scene's (nu0, theta0, eps, L), and the label of their source: the derivation's
+    30-digit table in the paper's box where it has the row, the run-time expansion (solver/landau.py) otherwise."""
+    paper_box = scene.L is None or abs(scene.eps * scene.L - 2.0) <= 1e-12
+    if paper_box:
+        try:
+            row = tables.coefficient_row(scene.nu0, scene.theta0)
+            return row, f"generated/coefficients.json (nu0 = {row['nu0']:g}, theta0 = {row.get('theta0', 1.0):g})"
+        except tables.TableError:
+            pass
+    from shearband.rundir.errors import ParameterError
+
+    from . import landau
+
     try:
-        row = tables.coefficient_row(scene.nu0, scene.theta0)
-    except tables.TableError as exc:
-        raise SceneError(str(exc)) from None
-    return row, f"generated/coefficients.json (nu0 = {row['nu0']:g}, theta0 = {row.get('theta0', 1.0):g})"
+        row = landau.coefficients(scene.nu0, theta0=scene.theta0, eps=scene.eps, L=scene.box_height)
+    except ParameterError as exc:
+        raise SceneError(f"derived coefficients: {exc}") from None
+    return row, (f"solver/landau.py at nu0 = {scene.nu0:g}, theta0 = {scene.theta0:g}, eps = {scene.eps:g},"
+                 f" L = {scene.box_height:.6g} (mode m = {row['mode']}, q_c = {row['q_c']:.6g})")  # fmt: skip
 
 
 def _closure(scene: Scene) -> tuple[Closure, str]:

@@ -3,7 +3,8 @@
     [scene]        name (a plain file name), title, description, model = "cubic" (Eq. 16) | "quintic" (Eq. 17),
                    dim = 2 | 1
     [physics]      nu0, theta0 (= 1), eps, L (box height in particle diameters; default 2/eps, the paper's box:
-                   the scaled box is the square of side eps L, zeta in [-eps L/2, eps L/2))
+                   the scaled box is the square of side eps L, zeta in [-eps L/2, eps L/2)), or L_over_Lc
+                   (L as a multiple of the critical box height L_c of solver/landau.critical_box)
     [grid]         n                       (n x n points, h = eps L / n; 1 x n if dim = 1)
     [time]         method = "paper" (RK4 + Eqs. (18)-(20)) | "spectral" (integrating-factor RK4, graded steps)
                    | "auto" (the cheaper of the two for `tolerance`), dtau (the step; spectral: the largest step),
@@ -61,7 +62,7 @@ MAX_SNAPSHOTS = 200
 _NUM = (float, int)
 _KEYS: dict[str, dict[str, tuple[type, ...]]] = {
     "scene": {"name": (str,), "title": (str,), "description": (str,), "model": (str,), "dim": (int,)},
-    "physics": {"nu0": _NUM, "theta0": _NUM, "eps": _NUM, "L": _NUM},
+    "physics": {"nu0": _NUM, "theta0": _NUM, "eps": _NUM, "L": _NUM, "L_over_Lc": _NUM},
     "grid": {"n": (int,)},
     "time": {
         "method": (str,),
@@ -132,6 +133,7 @@ class Scene:
     dim: int = 2
     theta0: float = 1.0
     L: float | None = None
+    L_over_Lc: float | None = None
     method: str = "paper"
     tolerance: float | None = None
     snapshots: tuple[float, ...] = ()
@@ -180,6 +182,9 @@ class Scene:
         _check(0 < self.eps < 1, "physics.eps", self.eps, "0 < eps < 1 (the small parameter 2d/L)")
         if self.L is not None:
             _check(_finite(self.L) and 0 < self.L <= 1e9, "physics.L", self.L, "0 < L <= 1e9 particle diameters")
+        if self.L_over_Lc is not None:
+            _check(_finite(self.L_over_Lc) and 0 < self.L_over_Lc <= 1e3, "physics.L_over_Lc", self.L_over_Lc,
+                   "0 < L/L_c <= 1000")  # fmt: skip
         _check(4 <= self.n <= 4096, "grid.n", self.n, "an integer 4 ... 4096")
         _check(self.method in METHODS, "time.method", self.method, f"one of {', '.join(METHODS)}")
         _check(_finite(self.dtau) and self.dtau > 0, "time.dtau", self.dtau, "> 0")
@@ -325,6 +330,28 @@ def _times(values: list, key: str) -> tuple[float, ...]:
     return tuple(float(x) for x in values)
 
 
+def _box_height(ph: Mapping) -> float | None:
+    """physics.L, or physics.L_over_Lc times the critical box height at the scene's (nu0, theta0, eps)."""
+    if "L" in ph and "L_over_Lc" in ph:
+        raise SceneError("physics.L and physics.L_over_Lc both set: give one of them")
+    if "L" in ph:
+        return float(ph["L"])
+    if "L_over_Lc" not in ph:
+        return None
+    from shearband.rundir.errors import ParameterError
+
+    from .landau import critical_box
+
+    ratio = float(ph["L_over_Lc"])
+    if not (math.isfinite(ratio) and ratio > 0):
+        raise SceneError(f"physics.L_over_Lc = {ratio!r} is out of range: want > 0")
+    try:
+        L_c = critical_box(float(ph["nu0"]), theta0=float(ph.get("theta0", 1.0)), eps=float(ph["eps"]))["L_c"]
+    except ParameterError as exc:
+        raise SceneError(f"physics.L_over_Lc: {exc}") from None
+    return ratio * L_c
+
+
 def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path: str = "") -> Scene:
     """Scene from a parsed TOML document plus --set overrides (c3 replaces beta_bar and back), validated."""
     doc = _check_document(doc)
@@ -348,7 +375,8 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
         nu0=float(ph["nu0"]),
         theta0=float(ph.get("theta0", 1.0)),
         eps=float(ph["eps"]),
-        L=float(ph["L"]) if "L" in ph else None,
+        L=_box_height(ph),
+        L_over_Lc=float(ph["L_over_Lc"]) if "L_over_Lc" in ph else None,
         n=g["n"],
         method=t.get("method", "paper"),
         dtau=float(t["dtau"]),
