@@ -14,6 +14,8 @@ from shearband.solver.coefficients import Coefficients
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "scenes"
+TDGL_SCENES = sorted(p for p in SCENES.glob("*.toml") if not p.name.startswith("dns-"))
+"""The TDGL scene files (scenes/dns-*.toml describe direct simulations)."""
 COEF = {"sigma_c": 1.3, "D": 0.07, "beta_bar": -0.8, "gamma_bar": -40.0, "eps": 0.01}
 """A generic coefficient set: every term non-zero, supercritical (beta_bar < 0), saturating quintic."""
 

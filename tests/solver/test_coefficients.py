@@ -65,14 +65,34 @@ def test_override_of_a_derived_coefficient_is_recorded():
     assert c.beta_bar == -2.0 and c.sources["beta_bar"] == "override"
 
 
-def test_density_off_the_table_is_refused():
-    with pytest.raises(SceneError, match="no row for nu0 = 0.2013"):
-        resolve(from_dict(doc(coefficients__source="derived", physics__nu0=0.2013)))
+def test_off_the_table_and_off_the_papers_box_the_coefficients_come_from_the_runtime_expansion():
+    from shearband.solver import landau
+
+    for changes in ({"physics__nu0": 0.2013}, {"physics__nu0": 0.45, "physics__L": 4000.0}):
+        s = from_dict(doc(coefficients__source="derived", scene__model="quintic", coefficients__sigma_c=None,
+                          coefficients__D=None, coefficients__beta_bar=None, coefficients__gamma_bar=None,
+                          **changes))  # fmt: skip
+        c = resolve(s, force=True).coefficients
+        ref = landau.coefficients(s.nu0, theta0=s.theta0, eps=s.eps, L=s.box_height)
+        assert (c.sigma_c, c.D, c.beta_bar, c.gamma_bar) == (ref["sigma_c"], ref["D"], s.eps * ref["c3"],
+                                                             s.eps * ref["c5"])  # fmt: skip
+        assert c.sources["sigma_c"].startswith("solver/landau.py")
 
 
-def test_derived_coefficients_off_the_papers_box_are_refused_clearly():
-    with pytest.raises(SceneError, match="paper's box"):
-        resolve(from_dict(doc(coefficients__source="derived", physics__L=3000.0)))
+def test_a_box_the_theory_cannot_resolve_is_refused_clearly():
+    with pytest.raises(SceneError, match="derived coefficients"):
+        resolve(from_dict(doc(coefficients__source="derived", physics__L=1.0)))
+
+
+def test_l_over_lc_sets_the_box_from_the_critical_height():
+    from shearband.solver import landau
+
+    s = from_dict(doc(physics__nu0=0.45, physics__L_over_Lc=1.05))
+    assert s.L == pytest.approx(1.05 * landau.critical_box(0.45, theta0=1.0, eps=0.01)["L_c"], rel=1e-14)
+    with pytest.raises(SceneError, match="long-wave onset"):
+        from_dict(doc(physics__nu0=0.2, physics__L_over_Lc=1.05))
+    with pytest.raises(SceneError, match="give one of them"):
+        from_dict(doc(physics__L=300.0, physics__L_over_Lc=1.05))
 
 
 def test_derived_closure_without_the_hybrid_table_is_refused_clearly(tmp_path, monkeypatch):

@@ -13,10 +13,10 @@ from shearband.rundir.progress import Progress
 from shearband.solver import output, runner
 from shearband.solver.runner import StabilityError
 from shearband.solver.scene import from_dict, load
-from tests.conftest import SCENES
+from tests.conftest import SCENES, TDGL_SCENES
 from tests.solver.test_scene import doc
 
-SCENE_FILES = sorted(SCENES.glob("*.toml"))
+SCENE_FILES = TDGL_SCENES
 
 
 def _short(path: Path) -> list[str]:

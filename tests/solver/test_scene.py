@@ -5,9 +5,9 @@ import pytest
 
 from shearband.solver import initial
 from shearband.solver.scene import SETTABLE, SceneError, from_dict, load, parse_sets
-from tests.conftest import SCENES
+from tests.conftest import SCENES, TDGL_SCENES
 
-SCENE_FILES = sorted(SCENES.glob("*.toml"))
+SCENE_FILES = TDGL_SCENES
 EXPLICIT = {"sigma_c": 2.0, "D": 0.1, "beta_bar": -1.0, "gamma_bar": -10.0, "D1": 0.05, "D2": 0.02}
 
 
