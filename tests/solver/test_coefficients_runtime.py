@@ -1,8 +1,6 @@
 """Run-time coefficient queries (no SymPy) against the derivation that wrote generated/."""
 
 import json
-import subprocess
-import sys
 
 import pytest
 
