@@ -121,8 +121,8 @@ def run(case: Case) -> dict[str, object]:
     }
 
 
-INPUTS = ("studies/direct_check.py", "hydro/hydro1d.py", "derive/multiscale.py", "derive/hydrodynamics.py",
-          "derive/transport.py", "derive/homogeneous.py")
+INPUTS = ("studies/direct_check.py", "hydro/hydro1d.py", "hydro/transport.py", "derive/multiscale.py",
+          "derive/hydrodynamics.py", "derive/transport.py", "derive/homogeneous.py")
 """The files the result depends on (its stamp)."""
 
 

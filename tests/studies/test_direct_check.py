@@ -1,4 +1,4 @@
-"""The amplitude expansion against the independent direct simulation (solver/hydro1d.py), shortened."""
+"""The amplitude expansion against the independent direct simulation (hydro/hydro1d.py), shortened."""
 
 import dataclasses
 
