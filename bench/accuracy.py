@@ -18,10 +18,20 @@ reported with the results (`reference`). The runs:
 - IFRK4 with uniform steps and with graded steps (spectral.IFRK4.advance_graded) on n = 32 ... 128.
 
 Wall time is the whole integration (set-up included), the best of a few repetitions for short runs.
+
+The model of time.method = "auto" (`method_model`, solver/work_precision.json): on the paper scenes and
+band-demo, shortened to their last snapshot, both methods run through the run loop itself (its stops, the
+2D -> 1D switch off): the paper's scheme on MODEL_FD_SIZES at fractions of its RK4 bound, the spectral
+method on MODEL_SPECTRAL_SIZES x MODEL_SPECTRAL_DT, against a spectral reference (n = 128) with a space and
+a time check; errors at every snapshot time. `fit_model` turns the runs into the constants the solver's
+choice reads (solver/work_precision.py documents the model); `method_model` then runs auto on every model
+scene at MODEL_TOLERANCES (modelled against measured) and the paper scenes as configured, the paper's
+scheme against auto, interleaved (wall time of the stepping, steps, errors).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 
@@ -381,4 +391,352 @@ def shortened_scene(name: str, **changes) -> Scene:
     return with_overrides(sc, **changes)
 
 
-__all__ = ["work_precision", "switch_study", "scene_case", "shortened_scene"]
+# --- the work-precision model of time.method = "auto" (solver/work_precision.json) ------------------------
+MODEL_SCENES = ("paper-supercritical", "paper-subcritical", "band-demo")
+MODEL_REFERENCE = (128, 2.5e-3)  # spectral n and largest graded step of the reference
+MODEL_CHECKS = ((96, 2.5e-3), (128, 5e-3))  # its space and time checks
+MODEL_FD_SIZES = (64, 100, 128, 200)
+MODEL_FD_FRACTIONS = (0.9, 0.45)  # of the RK4 bound; the smaller one where n <= MODEL_FD_TIME_N
+MODEL_FD_TIME_N = 100
+MODEL_FD_FIT_MIN_N = 64  # C_h from the grids where the h^2 term is asymptotic
+MODEL_SPECTRAL_SIZES = (24, 32, 40, 44, 48, 64, 96)
+MODEL_SPECTRAL_DT = (0.4, 0.2, 0.1, 0.05, 0.025)
+MODEL_TOLERANCES = (3.5e-2, 1e-3)  # the paper setting's own error, and a tighter one
+HEADLINE_REPEATS = 5
+
+
+def _run_loop(sc: Scene, tmp, label: str, **changes) -> tuple[dict, dict[float, np.ndarray]]:
+    """One run through solver/runner.run_scene (2D -> 1D switch off, no figures): summary and requested fields."""
+    import shutil
+    from pathlib import Path
+
+    from shearband.solver import output, runner
+
+    out = Path(tmp) / label
+    s = runner.run_scene(with_overrides(sc, **changes) if changes else sc, out=out, figures=False, switch_tol=None,
+                         mode="overwrite")  # fmt: skip
+    fields = {e["requested_tau"]: output.read_snapshot(out, e)["A"] for e in s["snapshots"] if e["kind"] == "requested"}
+    shutil.rmtree(out, ignore_errors=True)
+    return s, fields
+
+
+def _errors(fields: dict[float, np.ndarray], ref: dict[float, np.ndarray]) -> dict[float, float]:
+    """err(t) = max|A - A_ref| / max|A_ref| on the run's grid at each requested time."""
+    out = {}
+    for t, A in fields.items():
+        R = spectral.evaluate_on_grid(np.fft.fft2(ref[t]), *A.shape)
+        out[t] = float(np.max(np.abs(A - R)) / np.max(np.abs(R)))
+    return out
+
+
+def _diff(a: dict[float, np.ndarray], b: dict[float, np.ndarray], ref: dict[float, np.ndarray]) -> float:
+    return max(float(np.max(np.abs(a[t] - b[t])) / np.max(np.abs(ref[t]))) for t in a)
+
+
+def _model_scene_runs(name: str, tmp, log=print) -> dict:
+    """Every run of one scene for the model fit, through the run loop, to the scene's last snapshot."""
+    from shearband.solver.stepper import stability
+
+    sc0, case = scene_case(name)
+    sc = with_overrides(sc0, tau_end=max(sc0.snapshots))
+    n_ref, dt_ref = MODEL_REFERENCE
+    log(f"  {name}: reference (spectral, n = {n_ref}, graded dt <= {dt_ref:g}) and its checks ...")
+    s_ref, ref = _run_loop(sc, tmp, "ref", method="spectral", n=n_ref, dtau=dt_ref)
+    (nx, dx), (nt, dtt) = MODEL_CHECKS
+    _, chk_x = _run_loop(sc, tmp, "chk_x", method="spectral", n=nx, dtau=dx)
+    _, chk_t = _run_loop(sc, tmp, "chk_t", method="spectral", n=nt, dtau=dtt)
+    e_x = max(_errors(chk_x, ref).values())
+    e_t = _diff(chk_t, ref, ref)
+    reference = {"method": "spectral (IFRK4, graded steps) through the run loop", "n": n_ref, "dt_max": dt_ref,
+                 "steps": s_ref["steps"], "wall_s": s_ref["wall_time_s"], "diff_vs_n": [nx, e_x],
+                 "diff_vs_twice_the_step": e_t, "floor": max(e_x, e_t / 15)}  # fmt: skip
+    log(f"    reference: converged to ~{reference['floor']:.1e} (n = {nx}: {e_x:.1e}; 2 dt: {e_t:.1e} / 15)")
+    paper, spec = [], []
+    for n in MODEL_FD_SIZES:
+        bound = stability((n, n), sc.extent / n, 1e-4, sc.tau_end, case).dtau_max
+        fields_by_dt = {}
+        fractions = MODEL_FD_FRACTIONS if n <= MODEL_FD_TIME_N else MODEL_FD_FRACTIONS[:1]
+        dts = sorted({round(f * bound, 15) for f in fractions} | ({1e-4} if n == 100 and 1e-4 <= bound else set()))
+        for dt in sorted(dts, reverse=True):
+            dtau = sc.check_every / math.ceil(sc.check_every / dt - 1e-9)  # lands on every check, as auto does
+            s, fields = _run_loop(sc, tmp, f"fd{n}", method="paper", n=n, dtau=dtau)
+            err = _errors(fields, ref)
+            paper.append({"n": n, "dtau": dtau, "dtau_over_bound": dtau / bound, "steps": s["steps"],
+                          "wall_s": s["wall_time_s"], "errors": err, "error": max(err.values())})  # fmt: skip
+            fields_by_dt[dtau] = fields
+        finest = min(fields_by_dt)
+        for r in paper:
+            if r["n"] == n and r["dtau"] != finest:
+                r["time_error"] = _diff(fields_by_dt[r["dtau"]], fields_by_dt[finest], ref)
+        log(f"    paper n = {n}: " + ", ".join(f"dtau {r['dtau']:.3g}: {r['error']:.2e} ({r['wall_s']:.2f} s)"
+                                               for r in paper if r["n"] == n))  # fmt: skip
+    for n in MODEL_SPECTRAL_SIZES:
+        fields_by_dt = {}
+        for dt in MODEL_SPECTRAL_DT:
+            s, fields = _run_loop(sc, tmp, f"sp{n}", method="spectral", n=n, dtau=dt)
+            err = _errors(fields, ref)
+            spec.append({"n": n, "dtau": dt, "steps": s["steps"], "wall_s": s["wall_time_s"], "errors": err,
+                         "error": max(err.values())})  # fmt: skip
+            fields_by_dt[dt] = fields
+        finest = min(fields_by_dt)
+        for r in spec:
+            if r["n"] == n and r["dtau"] != finest:
+                r["time_error"] = _diff(fields_by_dt[r["dtau"]], fields_by_dt[finest], ref)
+        log(f"    spectral n = {n}: " + ", ".join(f"dt {r['dtau']:g}: {r['error']:.1e}" for r in spec if r["n"] == n))
+    spec.append({"n": n_ref, "dtau": dt_ref, "steps": s_ref["steps"], "wall_s": s_ref["wall_time_s"],
+                 "cost_only": True})  # fmt: skip
+    return {"scene": sc, "coefficients": case, "reference": reference, "reference_fields": ref, "paper": paper,
+            "spectral": spec}  # fmt: skip
+
+
+def _cost_table(runs: list[dict]) -> list[list[float]]:
+    """[[n, seconds per step per grid point], ...]: the least-disturbed (smallest) over the runs on each grid."""
+    best: dict[int, float] = {}
+    for r in runs:
+        if r["steps"]:
+            best[r["n"]] = min(best.get(r["n"], math.inf), r["wall_s"] / r["steps"] / r["n"] ** 2)
+    return [[n, best[n]] for n in sorted(best)]
+
+
+def fit_scene(m: dict) -> dict:
+    """The model entry of one scene (see solver/work_precision.py) from its runs."""
+    from shearband.solver import work_precision as wp
+
+    sc, extent = m["scene"], m["scene"].extent
+    paper = m["paper"]
+    finest = {}
+    for r in paper:
+        if r["n"] not in finest or r["dtau"] < finest[r["n"]]["dtau"]:
+            finest[r["n"]] = r
+    fit_n = sorted(n for n in finest if n >= MODEL_FD_FIT_MIN_N) or sorted(finest)[-1:]
+    c_h = max(finest[n]["error"] / (extent / n) ** 2 for n in fit_n)
+    p_order = _slope([extent / n for n in fit_n], [finest[n]["error"] for n in fit_n])
+    timed = [r for r in paper if r.get("time_error")]
+    c_t_fd = max((r["time_error"] / r["dtau"] ** 4 for r in timed), default=0.0)
+    spec = [r for r in m["spectral"] if not r.get("cost_only")]
+    dts = sorted({r["dtau"] for r in spec})
+    space = [[n, next(r["error"] for r in spec if r["n"] == n and r["dtau"] == dts[0])]
+             for n in sorted({r["n"] for r in spec})]  # fmt: skip
+    c_t_sp = max((r["time_error"] / r["dtau"] ** 4 for r in spec if r.get("time_error")), default=0.0)
+    n_t = max(r["n"] for r in spec)
+    dominated = sorted((r["dtau"], r["time_error"]) for r in spec if r["n"] == n_t and r.get("time_error"))
+    return {
+        "signature": wp.signature_key(wp.signature(sc, m["coefficients"])),
+        "signature_of": wp.signature(sc, m["coefficients"]),
+        "times": sorted(sc.snapshots),
+        "reference": {k: v for k, v in m["reference"].items()},
+        "paper": {
+            "C_h": c_h,
+            "C_t": c_t_fd,
+            "order_in_h": p_order,
+            "fitted_on_n": fit_n,
+        },
+        "spectral": {
+            "C_t": c_t_sp,
+            "order_in_dt": _slope(*zip(*dominated, strict=True)) if len(dominated) >= 2 else None,
+            "order_measured_on_n": n_t,
+            "dt": [dts[0], dts[-1]],
+            "space_error": space,
+        },
+        "cost": {"paper": _cost_table(paper), "spectral": _cost_table(m["spectral"])},
+    }
+
+
+def fit_model(measured: dict[str, dict], machine: dict) -> dict:
+    """The model file's content: one entry per measured scene, the code version, the machine."""
+    from shearband.rundir import provenance
+    from shearband.solver import work_precision as wp
+
+    return {
+        "format": wp.FORMAT,
+        "measured": provenance.now(),
+        "code": {"shearband": provenance.package_version(), "git_commit": provenance.git_commit(),
+                 "sources_sha256": wp.sources_sha256()},  # fmt: skip
+        "machine": machine,
+        "error": "max over the snapshot times of max_ij |A_ij - A_ref(xi_i, zeta_j)| / max|A_ref|, A_ref the"
+        " reference (spectral, n = 128) interpolated onto the run's grid",
+        "measured_through": "solver/runner.run_scene: the run loop's stops, 2D -> 1D switch off, tau_end = the last"
+        " snapshot; cost = its stepping wall time",
+        "holds_for": "the scenes below (matched by signature_of: equation, coefficients, D1/D2 closure, box, initial"
+        " data, check_every; numbers to 1e-6 relative), at times up to their last snapshot, with these solver"
+        " sources; S(n) and C_h h^2 are errors at a grid's smallest step, C_t the largest time error / step^4 over"
+        " the runs and times, so the model bounds every run it was fitted on",
+        "schedule": {"tau_ramp": wp.TAU_RAMP, "min_ratio": wp.MIN_RATIO},
+        "scenes": {name: fit_scene(m) for name, m in measured.items()},
+    }
+
+
+def _loadavg() -> list[float] | None:
+    import os
+
+    return list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+
+
+def method_model(log=print, path=None, scenes=MODEL_SCENES, headline: bool = True) -> dict:
+    """Measure, fit and write the work-precision model (solver/work_precision.json, or `path`); then check the
+    choice it makes against measurement (every model scene at MODEL_TOLERANCES) and, for the paper scenes as
+    configured, auto against the paper's scheme (wall time of the stepping, steps, errors at the snapshots)."""
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from shearband.rundir import provenance
+    from shearband.solver import work_precision as wp
+
+    path = Path(path) if path is not None else wp.MODEL_PATH
+    machine = {"cpu": provenance.cpu_model(), "cores": os.cpu_count(), "loadavg_at_start": _loadavg()}
+    with tempfile.TemporaryDirectory() as tmp:
+        measured = {name: _model_scene_runs(name, tmp, log=log) for name in scenes}
+        machine["loadavg_at_end"] = _loadavg()
+        model = fit_model(measured, machine)
+        path.write_text(json.dumps(_plain(model), indent=1) + "\n")
+        log(f"  wrote {path}")
+        default, wp.MODEL_PATH = wp.MODEL_PATH, path  # the runs below choose from the model just written
+        try:
+            checks = {name: _choice_check(m, model, tmp) for name, m in measured.items()}
+            for name, rows in checks.items():
+                log(f"    {name}: " + "; ".join(_check_line(r) for r in rows))
+            heads = {}
+            if headline:
+                for name in scenes:
+                    if name.startswith("paper-"):
+                        heads[name] = headline_comparison(name, measured[name]["reference_fields"], tmp, log=log)
+        finally:
+            wp.MODEL_PATH = default
+    runs = {name: {k: m[k] for k in ("reference", "paper", "spectral")} for name, m in measured.items()}
+    return _plain({"path": str(path), "model": model, "runs": runs, "choice_checks": checks, "headline": heads})
+
+
+def _check_line(r: dict) -> str:
+    if "refused" in r:
+        return f"tol {r['tolerance']:g}: refused"
+    return (f"tol {r['tolerance']:g}: {r['method']} n = {r['n']} dt {r['dtau']:.3g}, error {r['measured_error']:.1e}"
+            f" (modelled {r['modelled_error']:.1e})")  # fmt: skip
+
+
+def _choice_check(m: dict, model: dict, tmp) -> list[dict]:
+    """auto at each of MODEL_TOLERANCES on the (shortened) model scene: modelled against measured."""
+    from shearband.solver import work_precision as wp
+
+    rows = []
+    for tol in MODEL_TOLERANCES:
+        sc = with_overrides(m["scene"], method="auto", tolerance=tol)
+        try:
+            choice = wp.choose(sc, m["coefficients"], model=model)
+        except Exception as exc:  # a refusal is a result too
+            rows.append({"tolerance": tol, "refused": str(exc)})
+            continue
+        s, fields = _run_loop(sc, tmp, "auto")
+        err = _errors(fields, m["reference_fields"])
+        ch = choice.chosen
+        rows.append({"tolerance": tol, "method": ch.method, "n": ch.n, "dtau": ch.dtau, "basis": choice.record[
+            "basis"]["scene"], "modelled_error": ch.error, "measured_error": max(err.values()), "errors": err,
+            "modelled_cost_s": ch.cost_s, "wall_s": s["wall_time_s"], "steps": s["steps"],
+            "modelled_steps": ch.steps})  # fmt: skip
+    return rows
+
+
+def headline_comparison(name: str, ref: dict[float, np.ndarray], tmp, log=print) -> dict:
+    """The paper scene as configured (tau_end, stops, steady test): the paper's scheme (with and without the 2D ->
+    1D switch) against auto at MODEL_TOLERANCES, interleaved, best of HEADLINE_REPEATS: stepping wall time, steps,
+    errors at the snapshot times against the model study's reference."""
+    import shutil
+    from pathlib import Path
+
+    from shearband.solver import output, runner
+
+    sc = load(SOURCE_ROOT / "scenes" / f"{name}.toml")
+    configs = [("paper", {}, None), ("paper, 2D -> 1D switch on", {}, runner.SWITCH_TOL)]
+    configs += [(f"auto, tolerance {t:g}", {"method": "auto", "tolerance": t}, None) for t in MODEL_TOLERANCES]
+    best: dict[str, dict] = {}
+    for _ in range(HEADLINE_REPEATS):
+        for label, changes, switch in configs:
+            out = Path(tmp) / "headline"
+            s = runner.run_scene(with_overrides(sc, **changes) if changes else sc, out=out, figures=False,
+                                 switch_tol=switch, mode="overwrite")  # fmt: skip
+            if label not in best or s["wall_time_s"] < best[label]["wall_s"]:
+                fields = {e["requested_tau"]: output.read_snapshot(out, e)["A"] for e in s["snapshots"]
+                          if e["kind"] == "requested"}  # fmt: skip
+                err = _errors(fields, ref)
+                ch = s.get("method_choice", {}).get("chosen", {})
+                best[label] = {"wall_s": s["wall_time_s"], "steps": s["steps"], "status": s["status"],
+                               "tau_final": s["tau_final"], "errors": err, "error": max(err.values()),
+                               "method": s["method"]["name"], "n": ch.get("n", sc.n), "dtau": s["method"]["dtau"],
+                               "modelled_error": ch.get("modelled_error"), "modelled_cost_s": ch.get(
+                                   "modelled_cost_s"), "closure": s["coefficients"]["D1_D2"].get("kind"),
+                               "model_holds": s.get("method_choice", {}).get("basis", {}).get("holds")}  # fmt: skip
+            shutil.rmtree(out, ignore_errors=True)
+    paper = best["paper"]
+    for label, r in best.items():
+        r["paper_cost_over_this"] = paper["wall_s"] / r["wall_s"] if r["wall_s"] else None
+        log(f"    {name}, {label}: {r['method']} n = {r['n']}, {r['steps']} steps, {r['wall_s']:.3f} s"
+            f" ({r['paper_cost_over_this']:.1f}x less than the paper's scheme), errors "
+            + ", ".join(f"{t:g}: {e:.1e}" for t, e in r["errors"].items()))  # fmt: skip
+    return {"repeats": HEADLINE_REPEATS, "runs": best, "closure": paper["closure"]}
+
+
+def report_lines(mm: dict | None) -> list[str]:
+    """The report section of the work-precision model and of auto against the paper's scheme (markdown lines)."""
+    if not mm:
+        return []
+    model = mm["model"]
+    m = model["machine"]
+    L = [
+        "## 5. time.method = auto: the work-precision model and what it chooses",
+        "",
+        f"Model file {mm['path']} (format {model['format']}), measured {model['measured']} on {m.get('cpu')}"
+        f" ({m.get('cores')} cores; load average {m.get('loadavg_at_start')} at the start,"
+        f" {m.get('loadavg_at_end')} at the end), code {model['code'].get('git_commit')}. Error: {model['error']}."
+        f" Runs: {model['measured_through']}. Holds for: {model['holds_for']}.",
+        "",
+        "| scene | D1, D2 closure | paper C_h (order) | paper C_t | spectral C_t (order) | spectral S(n) |"
+        " reference floor |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, e in model["scenes"].items():
+        p, sp = e["paper"], e["spectral"]
+        L.append(
+            f"| {name} | {e['signature_of']['D1_D2'].get('kind')} | {p['C_h']:.3g} ({_f(p.get('order_in_h'))}) |"
+            f" {p['C_t']:.3g} | {sp['C_t']:.3g} ({_f(sp.get('order_in_dt'))}) | "
+            + ", ".join(f"{n}: {v:.1e}" for n, v in sp["space_error"])
+            + f" | {e['reference']['floor']:.1e} |"
+        )
+    L += ["", "auto on each model scene (to its last snapshot), modelled against measured:", "",
+          "| scene | tolerance | choice | modelled error | measured error | modelled cost | stepping wall |",
+          "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for name, rows in mm.get("choice_checks", {}).items():
+        for r in rows:
+            if "refused" in r:
+                L.append(f"| {name} | {r['tolerance']:g} | refused: {r['refused']} | | | | |")
+                continue
+            L.append(f"| {name} | {r['tolerance']:g} | {r['method']} n = {r['n']}, dt {r['dtau']:.3g} |"
+                     f" {r['modelled_error']:.2e} | {r['measured_error']:.2e} | {r['modelled_cost_s']:.3g} s |"
+                     f" {r['wall_s']:.3g} s |")  # fmt: skip
+    for name, h in mm.get("headline", {}).items():
+        L += ["", f"{name} as configured (to its decay stop), best of {h['repeats']} interleaved, closure"
+              f" {h['closure']}:", "", "| run | method, grid, step | steps | stepping wall | paper's / this |"
+              " error at " + ", ".join(f"{t}" for t in next(iter(h["runs"].values()))["errors"]) + " |",
+              "|---|---|---|---|---|---|"]  # fmt: skip
+        for label, r in h["runs"].items():
+            L.append(f"| {label} | {r['method']} n = {r['n']}, dtau {r['dtau']:.3g} | {r['steps']} |"
+                     f" {r['wall_s']:.3g} s | {_f(r['paper_cost_over_this'], '.1f')} | "
+                     + ", ".join(f"{e:.1e}" for e in r["errors"].values()) + " |")  # fmt: skip
+    return L + [""]
+
+
+def _f(x, fmt: str = ".2f") -> str:
+    return "-" if x is None else format(x, fmt)
+
+
+def _plain(x):
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_plain(v) for v in x]
+    if isinstance(x, np.generic):
+        return x.item()
+    return x
+
+
+__all__ = ["work_precision", "switch_study", "scene_case", "shortened_scene", "method_model", "fit_model",
+           "report_lines"]

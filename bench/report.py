@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
+from . import accuracy  # noqa: E402
+
 _STYLE = {
     "kernel": ("C0", "o", "paper's scheme: generated kernel (RK4 + FD)"),
     "numpy": ("C1", "s", "paper's scheme: numpy reference"),
@@ -341,6 +343,7 @@ def report(res: dict) -> str:
                 f" {_f(r['final_max_abs_diff'], '.1e')} | {r['allowed']:.1e} |"
             )
         L.append("")
+    L += accuracy.report_lines(res.get("method_model"))
     return "\n".join(L) + "\n"
 
 

@@ -70,6 +70,8 @@ def full(out: Path, log=print) -> dict:
     log("work-precision:")
     res["work_precision"] = accuracy.work_precision(log=log)
     res["spectral_profile"] = accuracy.spectral_profile()
+    log("work-precision model of time.method = auto (solver/work_precision.json):")
+    res["method_model"] = accuracy.method_model(log=log)
     log("2D -> 1D switch on the paper scenes:")
     res["switch"] = accuracy.switch_study(log=log)
     res["wall_time_s"] = time.perf_counter() - t0

@@ -4,7 +4,9 @@
                         written once, first (it makes the folder a run directory and lets --resume check)
     summary.json        format "shearband-run/2": status (running | finished-steady | decayed | tau-end |
                         blown-up | interrupted | failed), coefficients, stability, snapshots, not_reached,
-                        steady test, model reduction, checkpoints, provenance; rewritten at every snapshot
+                        steady test, model reduction, checkpoints, provenance, method_choice (time.method = "auto":
+                        the choice, every candidate's modelled error and cost, the model's basis); rewritten at
+                        every snapshot
     fields/snap_NN.h5   one HDF5 file per snapshot: dataset A (complex128, A[i, j] at xi_i, zeta_j), datasets
                         xi, zeta, and the run's parameters as attributes (format "shearband-field/1")
     checkpoint.h5       the last checkpoint: the field A, the method's state and the run loop's state

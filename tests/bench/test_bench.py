@@ -134,3 +134,35 @@ def test_bench_bad_input_is_a_one_line_error_with_exit_2(args):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "error" in lines[0] and "Traceback" not in out.stderr
+
+
+def test_the_work_precision_fit_bounds_the_runs_it_was_fitted_on_and_auto_reads_it(tmp_path, monkeypatch):
+    """`make bench`'s model pipeline, shrunk (band-demo: explicit coefficients): measure through the run loop, fit,
+    write; the modelled error of every fitted run is at least its measured one, and auto on the measured scene
+    chooses from the written file with the scene matched."""
+    from shearband.bench import accuracy
+    from shearband.solver import work_precision
+
+    for name, value in (("MODEL_REFERENCE", (32, 0.02)), ("MODEL_CHECKS", ((24, 0.02), (32, 0.04))),
+                        ("MODEL_FD_SIZES", (16, 24)), ("MODEL_FD_FIT_MIN_N", 16), ("MODEL_FD_TIME_N", 16),
+                        ("MODEL_SPECTRAL_SIZES", (12, 16)), ("MODEL_SPECTRAL_DT", (0.4, 0.1))):  # fmt: skip
+        monkeypatch.setattr(accuracy, name, value)
+    path = tmp_path / "work_precision.json"
+    res = accuracy.method_model(log=lambda _: None, path=path, scenes=("band-demo",), headline=False)
+    model = work_precision.load_model(path)
+    entry = model["scenes"]["band-demo"]
+    assert entry["signature_of"]["D1_D2"] == {"kind": "constant", "D1": 0.6, "D2": 0.1}
+    runs = res["runs"]["band-demo"]
+    for r in runs["paper"]:
+        h = 2.0 / r["n"]
+        assert entry["paper"]["C_h"] * h * h + entry["paper"]["C_t"] * r["dtau"] ** 4 >= r["error"] * (1 - 1e-12)
+    for r in runs["spectral"]:
+        if not r.get("cost_only"):
+            modelled = work_precision.space_error(entry, r["n"]) + entry["spectral"]["C_t"] * r["dtau"] ** 4
+            assert modelled >= r["error"] * (1 - 1e-12)
+    assert {n for n, _ in entry["cost"]["spectral"]} == {12, 16, 32} and {n for n, _ in entry["cost"]["paper"]} == {
+        16, 24}  # fmt: skip
+    rows = res["choice_checks"]["band-demo"]
+    assert [r["tolerance"] for r in rows] == list(accuracy.MODEL_TOLERANCES)
+    assert all(r.get("basis") == "band-demo" or "refused" in r for r in rows)
+    assert all(r["steps"] == r["modelled_steps"] for r in rows if "steps" in r)
