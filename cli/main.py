@@ -176,6 +176,22 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     b.set_defaults(func=bench)
 
 
+def _add_closure(sub: argparse._SubParsersAction) -> None:
+    """`shearband closure ...`: one sheared-frame mode of the 2D TDGL against the linearised hydrodynamics."""
+    from shearband.solver import closure_query
+
+    c = sub.add_parser("closure", help="ln(|A(tau)|/|A(0)|) of one sheared-frame mode: the TDGL with a closure, and"
+                       " (--hydro) the linearised hydrodynamics")
+    closure_query.add_arguments(c)
+
+    def run(args: argparse.Namespace) -> None:
+        status = closure_query.main(args)
+        if status:
+            sys.exit(status)
+
+    c.set_defaults(func=run)
+
+
 def _add_sweep(sub: argparse._SubParsersAction) -> None:
     """`shearband sweep SWEEP.toml [--scheduler ADDRESS | --workers N] [--out DIR] [--retry-failed]`."""
     from shearband.studies import sweep
@@ -238,6 +254,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_linear_survey)
     _add_run(sub)
     _add_hydro1d(sub)
+    _add_closure(sub)
     _add_bench(sub)
     _add_sweep(sub)
     return p

@@ -13,7 +13,8 @@ Stages, in order, each a function of the one before:
   6. coefficients   q_c, sigma_c, D-bar, c3, c5              (coefficients.py)
   7. emit           generated/model.py (numeric_model.py), generated/layering.py (layering_code.py),
                     generated/*.json (emit.py)
-  8. hybrid         D-bar_1(tau), D-bar_2(tau) of Eq. (16)    (hybrid.py: hybrid.json, hybrid.py)
+  8. closures       D-bar_1(tau), D-bar_2(tau) of Eq. (16): H1-H3 (hybrid.py: hybrid.json, hybrid.py) and
+                    the adiabatic closure (closure.py: generated/closure.py)
   9. report         generated/derivation.md, *.svg           (report.py)
  10. codegen        generated/tdgl_kernels*.pyx              (codegen.py)
 """
@@ -24,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import coefficients, emit, hybrid, layering_code, numeric_model, report
+from . import closure, coefficients, emit, hybrid, layering_code, numeric_model, report
 
 GENERATED = Path(__file__).resolve().parent.parent / "generated"
 
@@ -50,6 +51,8 @@ def main(out: Path = GENERATED, stages: str = "all") -> None:
         emit.write_json(out / "hybrid.json", hybrid.hybrid_document(coefficients.NU_TABLE, q_c), emit.HYBRID_INPUTS)
         (out / "hybrid.py").write_text(hybrid.source())
         stage("generated/hybrid.json, hybrid.py")
+        (out / "closure.py").write_text(closure.source())
+        stage("generated/closure.py")
         emit.write_json(out / "linear_survey.json", coefficients.linear_survey())
         stage("generated/linear_survey.json")
         from . import codegen  # the fused RK4 kernels of Eqs. (16)-(20)

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
 from . import tables
-from .closure import Closure, ConstantClosure, HybridClosure
+from .closure import Closure, ConstantClosure, closure_for_scene
 from .scene import MODELS, Scene, SceneError
 
 EQUATION = {"cubic": "(16)", "quintic": "(17)"}
@@ -201,22 +201,6 @@ def _derived_row(scene: Scene) -> tuple[dict, str]:
                  f" L = {scene.box_height:.6g} (mode m = {row['mode']}, q_c = {row['q_c']:.6g})")  # fmt: skip
 
 
-def _closure(scene: Scene) -> tuple[Closure, str]:
-    vals = scene.coeff_values
-    d1, d2 = vals.get("D1", "derived"), vals.get("D2", "derived")
-    if scene.dim == 1 and "D1" not in vals and "D2" not in vals:
-        return ConstantClosure(0.0, 0.0), "none (1D: no xi dependence)"
-    if isinstance(d1, str) or isinstance(d2, str):
-        if not (isinstance(d1, str) and isinstance(d2, str)):
-            raise SceneError("D1 and D2 must both be 'derived' or both numbers")
-        try:
-            return HybridClosure.derived(scene.nu0, scene.theta0, scene.eps), "derived"
-        except tables.TableError as exc:
-            raise SceneError(str(exc)) from None
-    overridden = {"coefficients.D1", "coefficients.D2"} & set(scene.overrides)
-    return ConstantClosure(float(d1), float(d2)), "override" if overridden else "scene"
-
-
 def resolve(scene: Scene, closure: Closure | None = None, force: bool = False) -> Resolution:
     """The coefficients of a scene: the derived row with overrides, or the explicit numbers.
 
@@ -252,7 +236,7 @@ def resolve(scene: Scene, closure: Closure | None = None, force: bool = False) -
     if out["D"] < 0:
         raise SceneError(f"D = {out['D']:g} < 0: backward diffusion, Eq. (16) is ill-posed")
     if closure is None:
-        closure, sources["D1_D2"] = _closure(scene)
+        closure, sources["D1_D2"] = closure_for_scene(scene)
     else:
         sources["D1_D2"] = "hook"
     c = Coefficients(

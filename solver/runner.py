@@ -15,13 +15,15 @@ every checkpoint_every_s of wall time or checkpoint_every_tau, and at the end; `
 from it to bit-identical fields.
 
 Model reduction (summary.json "model_reduction"): a 2D run switches, once and for good, to the 1D
-(zeta-only) equation on the xi-mean of A at the first stop where both hold:
+(zeta-only) equation on the xi-mean of A at the first stop where
 
-    (tau_end - tau) * sup_{[tau, tau_end]} (4 |D1| + |D2|) / h^2 <= switch_tol   (what D1, D2 can still do),
-    max_ij |A_ij - <A>_xi,j| <= switch_tol * max|A(0)|                           (xi-variation of A).
+    (P / U) e^g <= switch_tol,
 
-Where the rest of the run contracts (sigma_c < 0) the final profile then differs from the 2D run's by at
-most switch_tol * max|A(0)|. Snapshots after the switch hold the 1D row repeated along xi.
+P the norm of the xi-structure of A, U its largest layering Fourier coefficient, and g the bound of
+closure.XiGrowth on how much any oblique mode can still grow relative to that layering mode up to tau_end
+(the closure's linear rates plus a bound on the nonlinear coupling). The switch is relative to the current
+field, so it never visibly changes the solution; where the xi-structure persists (the H1-H3 closure, whose
+D1, D2 vanish) the run stays 2D.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
 from shearband.rundir.errors import BlowUp
 from shearband.rundir.progress import Progress
 
-from . import output
+from . import output, work_precision
 from .closure import Closure
 from .coefficients import Resolution, resolve
 from .initial import draw_modes, initial_field
@@ -69,19 +71,29 @@ class ResumeError(ValueError):
 
 # --- before any output ------------------------------------------------------------------------------------
 def check_stability(scene: Scene, res: Resolution, force: bool) -> StabilityReport | None:
-    """The RK4 bound of the paper's method (None for the spectral method, whose linear part is exact)."""
+    """The RK4 bound of the paper's method (None for the spectral method, whose linear part is exact).
+
+    The paper's method integrates Eq. (16) with D1(tau), D2(tau) on the stencils (18)-(20); a per-mode closure
+    enters it only through its long-wave expansion, which is refused where it is backward diffusion."""
     if scene.method != "paper":
         return None
-    stab = stability(scene.shape, scene.spacing, scene.dtau, scene.tau_end, res.coefficients)
+    c = res.coefficients
+    stab = stability(scene.shape, scene.spacing, scene.dtau, scene.tau_end, c)
+    kind = c.closure.describe().get("kind", "D1, D2") if c.dim == 2 else "1D"
     if not stab.well_posed and not force:
+        taus = np.linspace(0.0, scene.tau_end, 2001)
+        d1, d2 = c.closure.values(taus)
+        bad = np.flatnonzero((d1 < 0) | (d1 * c.D < d2**2 / 4 - 1e-15))
+        k = int(bad[0]) if bad.size else 0
         raise StabilityError(
-            "the diffusion tensor [[D1, D2/2], [D2/2, D]] is not positive semi-definite at some tau of the run:"
-            " the equation is ill-posed (backward diffusion); use --force to run anyway"
+            f"the {kind} closure makes the diffusion tensor [[D1, D2/2], [D2/2, D]] indefinite (tau = {taus[k]:g}:"
+            f" D1 = {d1[k]:.4g}, D2 = {d2[k]:.4g}, D = {c.D:.4g}): Eq. (16) on the stencils (18)-(20) is ill-posed"
+            " (backward diffusion); use --set time.method=spectral (exact per Fourier mode), or --force"
         )
     if not stab.ok and not force:
         raise StabilityError(
-            f"time.dtau = {scene.dtau:g} is above the RK4 stability bound {stab.dtau_max:.4g} (largest |lambda| ="
-            f" {abs(stab.lambda_min):.5g} at tau = {stab.tau_at:g}, |lambda| dtau ="
+            f"time.dtau = {scene.dtau:g} is above the RK4 stability bound {stab.dtau_max:.4g} of the {kind} closure"
+            f" (largest |lambda| = {abs(stab.lambda_min):.5g} at tau = {stab.tau_at:g}, |lambda| dtau ="
             f" {abs(stab.lambda_min) * scene.dtau:.3f} > {abs(RK4_REAL_LIMIT):.4f}): use --set time.dtau=<smaller>,"
             " --set time.method=spectral, or --force"
         )
@@ -167,14 +179,15 @@ def _stops(scene: Scene, position: Callable[[float], object]) -> tuple[list, dic
     return stops, targets
 
 
-def _coupling_tail(closure: Closure, h: float, dtau: float, tau_end: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sample times and sup_{[tau_k, tau_end]} (4|D1| + |D2|) / h^2 at each (every stage time of the first
-    2000 steps and 2001 even samples, as the stability bound samples them)."""
-    dense = min(2000, max(1, int(math.ceil(tau_end / dtau))))
-    taus = np.unique(np.concatenate([np.arange(2 * dense + 1) * 0.5 * dtau, np.linspace(0.0, tau_end, 2001)]))
-    d1, d2 = closure.values(taus)
-    rate = (4 * np.abs(d1) + np.abs(d2)) / h**2
-    return taus, np.maximum.accumulate(rate[::-1])[::-1]
+def _coupling_tail(closure: Closure, h: float, dtau: float, tau_end: float):
+    """The bound on what the linear part can still do to xi-structure, relative to the uniform mode, from each
+    stop on (solver/closure.XiGrowth: the sup over the rest of the run of int (Lambda_K - sigma_c), computed
+    when a stop first asks; h, dtau are the grid's and the step's, kept for the record)."""
+    from .closure import XiGrowth
+
+    growth = XiGrowth(closure, tau_end)
+    growth.spacing, growth.dtau = h, dtau
+    return growth
 
 
 # --- the run ----------------------------------------------------------------------------------------------
@@ -233,8 +246,9 @@ class Run:
                 "ratio": None,
             },
             "model_reduction": {
-                "criterion": "(tau_end - tau) sup (4|D1| + |D2|)/h^2 <= switch_tol and max|A - <A>_xi| <="
-                " switch_tol max|A(0)|, tested at every stop",
+                "criterion": "(P/U) e^g <= switch_tol: P the norm of the xi-structure, U the largest layering Fourier"
+                " coefficient, g the closure.XiGrowth bound (linear rates relative to that mode, plus a nonlinear"
+                " coupling bound) to tau_end, tested at every stop",
                 "switch_tol": self.switch_tol,
                 "enabled": self.switch_tol is not None,
                 "switched": False,
@@ -309,21 +323,54 @@ class Run:
 
     # -- the loop -----------------------------------------------------------------------------------------
     def maybe_reduce(self) -> None:
+        """Switch to the 1D equation on the xi-mean at the first stop where the xi-structure is, and stays, below
+        switch_tol relative to the field. With A_hat the field's Fourier coefficients, P = (sum_{K_xi != 0}
+        |A_hat|^2)^(1/2) the xi-structure and U the largest layering coefficient |A_hat(0, K_zeta*)|:
+
+            (P / U) e^g <= switch_tol,   g: closure.XiGrowth bound from this stop to tau_end relative to the rate
+                                         of the mode (0, K_zeta*), with L_N = 2 |G(R)| + 2 R |G'(R)|,
+                                         R = max(max|A|^2, the saturated |A|^2), for the nonlinear coupling.
+
+        The dropped xi-structure then stays below switch_tol of the field's norm (which is at least that of its
+        mode (0, K_zeta*)) for the rest of the run, so the switch does not visibly change the solution."""
         red = self.summary["model_reduction"]
         if self.switch_tol is None or self.method.dim == 1:
             return
-        tail_tau, tail = self.tail
-        k = max(0, int(np.searchsorted(tail_tau, self.method.tau, side="right")) - 1)
-        coupling = float(tail[k]) * max(0.0, self.scene.tau_end - self.method.tau)
-        if coupling > self.switch_tol:
-            return
         A = self.method.field()
+        Ahat = np.fft.fft2(A)
+        P = float(np.sqrt(np.sum(np.abs(Ahat[1:]) ** 2)))
+        j = int(np.argmax(np.abs(Ahat[0])))
+        U = float(np.abs(Ahat[0, j]))
+        if U == 0.0 or P > self.switch_tol * U:
+            return
+        from .spectral import wavenumbers
+
+        c, sc = self.res.coefficients, self.scene
+        nx, nz = getattr(self.method, "grid", A.shape)
+        amax = float(np.abs(A).max())
+        R = max(amax**2, c.saturated_state() or 0.0)
+        L_N = 2 * abs(c.gain(R)) + 2 * R * abs(c.beta_bar + 2 * c.quintic * R)
+        (kx, kx_odd), (kz, kz_odd) = wavenumbers(nx, sc.extent), wavenumbers(nz, sc.extent)
+        per_mode = self.method.name != "paper" and c.closure.per_mode
+        if self.method.name == "paper":  # the stencils' symbols (18)-(20), with the closure's D1, D2
+            a, b, h = 2 * np.pi * np.arange(nx) / nx, 2 * np.pi * np.arange(nz) / nz, sc.spacing
+            sa, sb = np.sin(a), np.sin(b)
+            symbols = (4 * np.sin(a / 2) ** 2 / h**2, np.outer(sa, sb) / h**2, 4 * np.sin(b / 2) ** 2 / h**2)
+        else:
+            symbols = (kx**2, np.outer(kx_odd, kz_odd), kz**2)
+        k_ref = 2 * np.pi * np.fft.fftfreq(A.shape[1], d=1.0 / A.shape[1])[j] / sc.extent
+        ref = -c.D * (symbols[2][j] if self.method.name == "paper" else k_ref**2)  # rate - sigma_c of (0, K_zeta*)
+        g = self.tail.bound(self.method.tau, c.D, kx, kz, L_N=2 * L_N, symbols=symbols, per_mode=per_mode,
+                            reference=ref)  # fmt: skip
+        bound = P / U * math.exp(min(g, 700.0))
         xi_var = float(np.abs(A - A.mean(axis=0, keepdims=True)).max())
-        if xi_var > self.switch_tol * self.a_scale:
+        red["last_test"] = {"tau": self.method.tau, "xi_fraction": P / U, "growth_exponent": g}
+        if bound > self.switch_tol:
             return
         self.method.reduce_to_1d()
         red.update({"switched": True, "tau": self.method.tau, "step": self.method.steps, "xi_variation": xi_var,
-                    "xi_coupling_bound": coupling, "a_scale": self.a_scale, "wall_time_s_at_switch": self.wall,
+                    "xi_fraction": P / U, "xi_coupling_bound": bound, "growth_exponent": g, "reference_k_zeta": k_ref,
+                    "nonlinear_rate_bound": L_N, "a_scale": amax, "wall_time_s_at_switch": self.wall,
                     "variant_after": self.method.kernel["variant"]})  # fmt: skip
 
     def steady(self) -> str | None:
@@ -429,15 +476,20 @@ def run_scene(
     StabilityError, RunDirectoryError, ResumeError before any file is written; BlowUp after writing what
     was reached. An interrupt (SIGINT, SIGTERM) ends the run with status interrupted (summary["exit_status"]).
     """
-    if scene.method == "auto":
-        raise SceneError("time.method = 'auto' needs the work-precision model, which is not available")
     res = resolve(scene, closure, force=force)
+    choice = None
+    if scene.method == "auto":  # method, grid and step for time.tolerance from the work-precision model
+        recorded = work_precision.recorded_choice(out) if mode == "resume" else None
+        choice = work_precision.choose(scene, res.coefficients, recorded=recorded)
+        scene, switch_tol = choice.scene, None  # the model was measured without the 2D -> 1D switch
     stab = check_stability(scene, res, force)
     directory = Path(out) if out is not None else default_directory(scene)
     with RunDirectory(directory, mode) as rd, interrupts.catching() as stop:
         if mode == "resume":
             _resume_check(rd.path, scene)
         run = Run(scene, res, rd.path, stab, switch_tol, which, progress)
+        if choice is not None:
+            run.method = choice.adopt(run.method)  # the chosen grid (fields still written on the scene's)
         try:
             if mode == "resume":
                 run.summary = output.read_summary(rd.path)
@@ -449,6 +501,9 @@ def run_scene(
                                                      "scene": description(scene), "overrides": dict(scene.overrides),
                                                      "force": force})  # fmt: skip
                 run.summary = run.new_summary(argv)
+                if choice is not None:
+                    run.summary["method_choice"] = choice.record
+                    run.summary["notes"].append(choice.note())
                 run.snapshot("initial")
                 run.record_series()
                 run.checkpoint()

@@ -12,7 +12,8 @@
                    runaway, checkpoint_every_s (wall seconds), checkpoint_every_tau
     [initial]      kind = "random-sines" | "uniform" | "file", amplitude, seed, modes, max_wavenumber, path
     [coefficients] source = "derived" | "explicit"; sigma_c, D, beta_bar, gamma_bar (or c3, c5: beta_bar = eps c3,
-                   gamma_bar = eps c5); D1, D2 (numbers, or "derived")
+                   gamma_bar = eps c5); D1, D2 (numbers, or "derived"); closure = "adiabatic" (default in 2D) |
+                   "hybrid-H1-H3" | "constant" (D1, D2 numbers; numbers alone also mean constant)
     [figures]      times = [...] (the snapshot times the maps show; default: chosen from the run)
 
 Everything is checked before any work: an unknown table or key, a value of the wrong type or out of range,
@@ -52,10 +53,12 @@ SETTABLE = (
     "coefficients.gamma_bar",
     "coefficients.c3",
     "coefficients.c5",
+    "coefficients.closure",
 )
 METHODS = ("paper", "spectral", "auto")
 INITIAL_KINDS = ("random-sines", "uniform", "file")
 COEFF_SOURCES = ("derived", "explicit")
+CLOSURES = ("adiabatic", "hybrid-H1-H3", "constant")
 MAX_SNAPSHOTS = 200
 """More requested snapshots than this are refused (each is a field file; the figures show a few)."""
 
@@ -95,12 +98,13 @@ _KEYS: dict[str, dict[str, tuple[type, ...]]] = {
         "c5": _NUM,
         "D1": (*_NUM, str),
         "D2": (*_NUM, str),
+        "closure": (str,),
     },
     "figures": {"times": (list,)},
 }
 _REQUIRED = {"scene": ("name", "model"), "physics": ("nu0", "eps"), "grid": ("n",), "time": ("dtau", "tau_end")}
 _INTEGER_KEYS = ("grid.n", "initial.seed")
-_TEXT_KEYS = ("time.method", "initial.kind", "initial.path")
+_TEXT_KEYS = ("time.method", "initial.kind", "initial.path", "coefficients.closure")
 
 
 class SceneError(ValueError):
@@ -146,6 +150,7 @@ class Scene:
     initial: InitialSpec = field(default_factory=InitialSpec)
     coeff_source: str = "derived"
     coeff_values: Mapping[str, float | str] = field(default_factory=dict)
+    closure: str | None = None
     figure_times: tuple[float, ...] = ()
     overrides: Mapping[str, str] = field(default_factory=dict)
     path: str = ""
@@ -233,6 +238,8 @@ class Scene:
 
     def _validate_coefficients(self) -> None:
         _check(self.coeff_source in COEFF_SOURCES, "coefficients.source", self.coeff_source, "derived or explicit")
+        if self.closure is not None:
+            _check(self.closure in CLOSURES, "coefficients.closure", self.closure, f"one of {', '.join(CLOSURES)}")
         vals = self.coeff_values
         for k, v in vals.items():
             if isinstance(v, str):
@@ -366,6 +373,7 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
     s, ph, g, t = doc["scene"], doc["physics"], doc["grid"], doc["time"]
     ini, co, fig = doc.get("initial", {}), dict(doc.get("coefficients", {})), doc.get("figures", {})
     source = co.pop("source", "derived")
+    closure = co.pop("closure", None)
     scene = Scene(
         name=s["name"],
         title=s.get("title", ""),
@@ -399,6 +407,7 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
         ),
         coeff_source=source,
         coeff_values={k: (v if isinstance(v, str) else float(v)) for k, v in co.items()},
+        closure=closure,
         figure_times=_times(fig.get("times", []), "figures.times"),
         overrides={k: str(v) for k, v in ov.items()},
         path=path,

@@ -10,10 +10,15 @@ whose integral over a step is exact here:
 
     Lambda_k(t0, t1) = (sigma_c - D k_zeta^2)(t1 - t0) - k_xi^2 I1 - k_xi k_zeta I2,   I_m = int_t0^t1 D_m.
 
+A per-mode closure (closure.per_mode, the adiabatic closure of derive/closure.py) replaces the D1, D2 terms
+by its own xi-part of each mode's rate, and supplies its exact integral G_k(tau) = int_0^tau of it
+(xi_cumulative_grid); then Lambda_k(t0, t1) = (sigma_c - D k_zeta^2)(t1 - t0) + G_k(t1) - G_k(t0), with
+G at the end of a step kept for the start of the next.
+
 The hybrid D1 = D1_0 a(tau), D2 = D2_0 a(tau) with ln a a cubic in tau (generated/hybrid.json) has no
 closed-form integral (it is an incomplete integral of exp(cubic)); I1, I2 are computed by composite
-Gauss-Legendre quadrature of the provider itself, GL_NODES nodes per panel of at most GL_PANEL in tau
-(a(tau) is entire and varies on the scale 0.01, so this is exact to round-off; a constant provider is
+Gauss-Legendre quadrature of the closure itself (solver/closure.py: GL_NODES nodes per panel <= GL_PANEL)
+(a(tau) is entire and varies on the scale 0.01, so this is exact to round-off; a constant closure is
 integrated exactly). The nonlinear part N(A) = A (beta_bar |A|^2 [+ eps gamma_bar |A|^4]) is evaluated
 pointwise on the grid (no dealiasing: the solutions we compare are resolved, and aliasing errors fall
 with the spectral truncation error).
@@ -37,47 +42,12 @@ pointwise evaluations of N, and the bench measures N as a small fraction of the 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from shearband.rundir.errors import BlowUp
 
-from .closure import Closure
+from .closure import _integrals
 from .coefficients import Coefficients
-
-GL_NODES = 12
-GL_PANEL = 2.5e-3
-_X, _W = np.polynomial.legendre.leggauss(GL_NODES)
-
-
-def integrate_d12(closure: Closure, t0: float, t1: float) -> tuple[float, float]:
-    """int_t0^t1 D1, int_t0^t1 D2 by composite Gauss-Legendre (GL_NODES per panel <= GL_PANEL)."""
-    ((i1, i2),) = _integrals(closure, [(t0, t1)])
-    return i1, i2
-
-
-def _integrals(closure: Closure, intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """integrate_d12 over several intervals with one call of the closure."""
-    nodes, weights, owner = [], [], []
-    for k, (t0, t1) in enumerate(intervals):
-        if t1 == t0:
-            continue
-        panels = max(1, math.ceil(abs(t1 - t0) / GL_PANEL - 1e-9))
-        edges = np.linspace(t0, t1, panels + 1)
-        half = 0.5 * (edges[1:] - edges[:-1])
-        mid = 0.5 * (edges[1:] + edges[:-1])
-        nodes.append((mid[:, None] + half[:, None] * _X[None, :]).ravel())
-        weights.append((half[:, None] * _W[None, :]).ravel())
-        owner.append(np.full(nodes[-1].size, k))
-    out = [(0.0, 0.0)] * len(intervals)
-    if not nodes:
-        return out
-    x, w, o = np.concatenate(nodes), np.concatenate(weights), np.concatenate(owner)
-    d1, d2 = closure.values(x)
-    s1 = np.bincount(o, weights=w * d1, minlength=len(intervals))
-    s2 = np.bincount(o, weights=w * d2, minlength=len(intervals))
-    return [(float(s1[k]), float(s2[k])) for k in range(len(intervals))]
 
 
 def wavenumbers(n: int, length: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
@@ -110,12 +80,15 @@ class IFRK4:
         nx, nz = A.shape
         kz, kz_odd = wavenumbers(nz, self.extent)
         self._base = (self.sigma_c - self.D * kz**2)[None, :] * np.ones((nx, 1))  # rate without D1, D2
+        self.per_mode = self.dim == 2 and bool(getattr(self.closure, "per_mode", False))
         if self.dim == 2:
             kx, kx_odd = wavenumbers(nx, self.extent)
             self._kx2 = kx**2
             self._kxz = kx_odd[:, None] * kz_odd[None, :]
+            self._k = (kx, kz)  # the per-mode closure's wavenumbers (the FFT's, Nyquist at -n/2)
         else:
             self._kx2 = self._kxz = None
+        self._G: tuple[float, np.ndarray] | None = None  # (tau, G_k(tau)) of a per-mode closure
         self._axes = (0, 1) if self.dim == 2 else (1,)
         self.Ahat = np.fft.fftn(A, axes=self._axes)
         self._cache: tuple | None = None
@@ -139,12 +112,31 @@ class IFRK4:
     def rhs(self) -> np.ndarray:
         """F(A) at the current tau: the linear rates in Fourier space plus the pointwise nonlinearity."""
         rate = self._base
-        if self.dim == 2:
+        if self.per_mode:
+            rate = rate + self.closure.xi_rate_grid(*self._k, self.tau)
+        elif self.dim == 2:
             d1, d2 = (float(x) for x in self.closure(self.tau))
             rate = rate - d1 * self._kx2[:, None] - d2 * self._kxz
         return np.fft.ifftn(rate * self.Ahat + self._N(self.Ahat), axes=self._axes)
 
+    def _per_mode_factors(self, t: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """E1, E2, E from the per-mode closure's G_k at t, t + dt/2, t + dt (G at t from the last step if it ended
+        there)."""
+        if self._G is not None and self._G[0] == t:
+            G0 = self._G[1]
+            G1, G2 = self.closure.xi_cumulative_grid(*self._k, [t + 0.5 * dt, t + dt])
+        else:
+            G0, G1, G2 = self.closure.xi_cumulative_grid(*self._k, [t, t + 0.5 * dt, t + dt])
+        self._G = (t + dt, G2)
+        if self._base_h is None or self._base_h[0] != dt:
+            self._base_h = (dt, np.exp(0.5 * dt * self._base))
+        base = self._base_h[1]
+        E1, E2 = base * np.exp(G1 - G0), base * np.exp(G2 - G1)
+        return E1, E2, E1 * E2
+
     def _factors(self, t: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if self.per_mode:
+            return self._per_mode_factors(t, dt)
         if self.dim == 2:
             (a1, a2), (b1, b2) = _integrals(self.closure, [(t, t + 0.5 * dt), (t + 0.5 * dt, t + dt)])
         else:

@@ -98,7 +98,8 @@ def test_l_over_lc_sets_the_box_from_the_critical_height():
 def test_derived_closure_without_the_hybrid_table_is_refused_clearly(tmp_path, monkeypatch):
     monkeypatch.setattr(closure, "HYBRID_JSON", tmp_path / "hybrid.json")
     with pytest.raises(SceneError, match="hybrid.json not found"):
-        resolve(from_dict(doc(coefficients__D1="derived", coefficients__D2="derived")))
+        resolve(from_dict(doc(coefficients__D1="derived", coefficients__D2="derived",
+                              coefficients__closure="hybrid-H1-H3")))  # fmt: skip
 
 
 def test_derived_closure_from_a_hybrid_table(tmp_path, monkeypatch):
@@ -107,7 +108,8 @@ def test_derived_closure_from_a_hybrid_table(tmp_path, monkeypatch):
     path = tmp_path / "hybrid.json"
     path.write_text(json.dumps({"q_xi": 3.141592653589793, "table": [row]}))
     monkeypatch.setattr(closure, "HYBRID_JSON", path)
-    c = resolve(from_dict(doc(coefficients__D1="derived", coefficients__D2="derived"))).coefficients
+    c = resolve(from_dict(doc(coefficients__D1="derived", coefficients__D2="derived",
+                              coefficients__closure="hybrid-H1-H3"))).coefficients  # fmt: skip
     assert c.closure(0.0) == (0.1, 0.0) and c.closure(1.35)[0] < 1e-30
     assert c.as_dict()["D1_D2"]["kind"] == "hybrid-H1-H3"
 
@@ -125,6 +127,11 @@ def test_hybrid_closure_is_the_generated_closed_form_of_assumption_h2():
         assert float(h.log_weight(tau)) == pytest.approx(quad, rel=1e-12)
     d1, d2 = h.values(np.array([[0.0, 0.7, 1.35]]))
     assert d1.shape == (1, 3) and d1[0, 2] < 1e-12 and np.all(d2 == 0)
+
+
+def test_derived_d1_d2_in_2d_mean_the_adiabatic_closure_by_default():
+    c = resolve(from_dict(doc(coefficients__D1="derived", coefficients__D2="derived"))).coefficients
+    assert c.as_dict()["D1_D2"]["kind"] == "adiabatic" and c.sources["D1_D2"] == "derived (adiabatic)"
 
 
 def test_a_closure_handed_in_replaces_the_scenes():

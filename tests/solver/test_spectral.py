@@ -6,7 +6,7 @@ import mpmath
 import numpy as np
 import pytest
 
-from shearband.solver import spectral
+from shearband.solver import closure, spectral
 from shearband.solver.closure import CallableClosure, ConstantClosure, HybridClosure
 from shearband.solver.coefficients import Coefficients
 
@@ -141,7 +141,7 @@ def test_quadrature_of_the_closed_form_d1_d2():
                       D1_0=0.1, D2_0=0.04)
     with mpmath.workdps(30):
         exact = mpmath.quad(lambda t: mpmath.exp(mpmath.mpf(float(d.log_weight(float(t))))), [0, 0.01, 0.03, 0.07])
-    i1, i2 = spectral.integrate_d12(d, 0.0, 0.07)
+    i1, i2 = closure.integrate_d12(d, 0.0, 0.07)
     assert i1 == pytest.approx(0.1 * float(exact), rel=1e-12)
     assert i2 == pytest.approx(0.04 * float(exact), rel=1e-12)
-    assert spectral.integrate_d12(ConstantClosure(0.3, -0.2), 0.1, 0.35) == pytest.approx((0.075, -0.05), rel=1e-14)
+    assert closure.integrate_d12(ConstantClosure(0.3, -0.2), 0.1, 0.35) == pytest.approx((0.075, -0.05), rel=1e-14)
