@@ -32,6 +32,8 @@ derive: setup
 
 studies: setup
 	$(BIN)/python -m shearband.studies.direct_check
+	$(BIN)/python -m shearband.studies.dns2d
+	$(BIN)/python -m shearband.studies.dns2d_tdgl
 
 bench: setup
 	$(BIN)/python -c 'import pde' 2>/dev/null || $(BIN)/python -m pip install -q -e '.[test,bench]'

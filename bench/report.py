@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
-from . import accuracy  # noqa: E402
+from . import accuracy, dns  # noqa: E402
 
 _STYLE = {
     "kernel": ("C0", "o", "paper's scheme: generated kernel (RK4 + FD)"),
@@ -344,6 +344,8 @@ def report(res: dict) -> str:
             )
         L.append("")
     L += accuracy.report_lines(res.get("method_model"))
+    if "dns" in res:
+        L += dns.report_lines(res["dns"]) + [""]
     return "\n".join(L) + "\n"
 
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from shearband.solver import kernels
 
-from . import accuracy, report
+from . import accuracy, dns, report
 from .speed import PAPER_N, BenchError, speed, stability_study
 
 QUICK_KEYS = (
@@ -74,6 +74,8 @@ def full(out: Path, log=print) -> dict:
     res["method_model"] = accuracy.method_model(log=log)
     log("2D -> 1D switch on the paper scenes:")
     res["switch"] = accuracy.switch_study(log=log)
+    log("2D direct simulation (bench/dns.py):")
+    res["dns"] = dns.bench(log=log)
     res["wall_time_s"] = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")

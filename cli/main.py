@@ -147,7 +147,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_hydro1d(sub: argparse._SubParsersAction) -> None:
-    """`shearband hydro1d ...`: the direct simulation of the full 1D equations (solver/hydro1d.py)."""
+    """`shearband hydro1d ...`: the direct simulation of the full 1D equations (hydro/hydro1d.py)."""
     from shearband.hydro import hydro1d
 
     h = sub.add_parser("hydro1d", help="direct simulation of the full 1D (layering) hydrodynamics, Eqs. (1)-(6)")
@@ -161,8 +161,23 @@ def _add_hydro1d(sub: argparse._SubParsersAction) -> None:
     h.set_defaults(func=run)
 
 
+def _add_hydro2d(sub: argparse._SubParsersAction) -> None:
+    """`shearband hydro2d SCENE [--out DIR] [--set KEY=VALUE ...] [--overwrite | --resume DIR]` (hydro/runner.py)."""
+    from shearband.hydro import runner as hydro_runner
+
+    h = sub.add_parser("hydro2d", help="direct simulation of the full 2D hydrodynamics of a scene (scenes/dns-*.toml)")
+    hydro_runner.add_arguments(h)
+
+    def run(args: argparse.Namespace) -> None:
+        status = hydro_runner.main(args)
+        if status:
+            sys.exit(status)
+
+    h.set_defaults(func=run)
+
+
 def _add_bench(sub: argparse._SubParsersAction) -> None:
-    """`shearband bench [--quick] [--json] [--out DIR]` (solver/bench.py)."""
+    """`shearband bench [--quick] [--json] [--out DIR]` (bench/suite.py)."""
 
     def bench(args: argparse.Namespace) -> None:
         from shearband.bench import suite as b
@@ -254,6 +269,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_linear_survey)
     _add_run(sub)
     _add_hydro1d(sub)
+    _add_hydro2d(sub)
     _add_closure(sub)
     _add_bench(sub)
     _add_sweep(sub)

@@ -38,14 +38,15 @@ def _fft_seconds(stats: pstats.Stats) -> float:
 
 def seconds_per_step(params: Hydro2DParams, integrator: str = "etdrk4", steps: int = 3) -> tuple[float, float]:
     """(wall seconds per step, fraction of it in FFTs) of ``integrator`` ("etdrk4" or "rk4") at the step
-    params.dt, from a smooth seed, after one warm-up step; the FFT share comes from a profiled extra step."""
+    params.dt, from a smooth seed, after a warm-up (ETDRK4: one remap period, which fills its phase cache; RK4: one
+    step); the FFT share comes from a profiled extra step."""
     md = Hydro2D(params)
     S = md.perturbed_state(1e-3, 3, seed=0)
     if integrator == "etdrk4":
         it = ETDRK4(md, S)
 
-        def advance(k: int) -> None:
-            it.advance(it.t + k * md.dt)
+        def advance(k: int) -> None:  # k lattice steps (h0 = t_r / P <= dt)
+            it.advance(it.t + k * it.h0)
 
     elif integrator == "rk4":
         ref = Reference2D(params)
@@ -58,7 +59,7 @@ def seconds_per_step(params: Hydro2DParams, integrator: str = "etdrk4", steps: i
 
     else:
         raise ValueError(f"integrator={integrator!r}: must be etdrk4 or rk4")
-    advance(1)
+    advance(it.P if integrator == "etdrk4" else 1)
     t0 = time.perf_counter()
     advance(steps)
     per_step = (time.perf_counter() - t0) / steps

@@ -63,6 +63,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft as sfft
+from scipy import sparse
 
 from shearband.rundir.errors import BlowUp, ParameterError
 
@@ -76,6 +77,10 @@ MAX_POINTS = 2**20  # Nx * Ny
 MAX_LENGTH = 1.0e6  # box side in units of d
 MAX_STEPS = 10**8  # steps of one advance
 DT_EPS = 0.02  # default step: dt = DT_EPS / eps
+FFT_CHUNK = 4  # fields per batched FFT call (larger stacks fall out of cache)
+PHI_CACHE_MB = 512.0  # default memory cap of the cached phi-functions
+_D = np.array([1.0, 1j, 1j, 1.0])  # L(K) = D L'(K) D^-1 with L' real
+_D_INV = 1.0 / _D
 
 
 @dataclass(frozen=True)
@@ -176,6 +181,31 @@ class Hydro2D:
         self.y = -self.Ly / 2.0 + self.Ly * np.arange(self.Ny) / self.Ny
         self.ce = self.delta * (2.0 - self.delta) / (4.0 * SQ2PI)
         self._lin = self._linear_constants()
+        # the integrator's layout: band modes flattened row-major (row My + n, column m)
+        self._modes = (2 * self.My + 1) * (self.Mx + 1)
+        self._rows = np.r_[self.Ny - self.My : self.Ny, 0 : self.My + 1]
+        self._mean = self.My * (self.Mx + 1)
+        self._sign_flat = self._sign.ravel()
+        self._dsign = _D[:, None] * self._sign_flat[None, :]
+        self._ikx_flat = np.broadcast_to(1j * self.kx[None, :], self.band_shape).ravel()
+        self._inbuf = np.zeros((12, self.Ny, self.Nx // 2 + 1), complex)
+        self._inbuf3 = np.zeros((3, self.Ny, self.Nx // 2 + 1), complex)
+        self._out7 = np.empty((7, self.Ny, self.Nx))
+        self._out3 = np.empty((3, self.Ny, self.Nx))
+        e, d = self.e, self.delta
+        self._tc = {
+            "p": 0.5 * (1.0 + e),
+            "xi": (1.0 + e) / SQ2PI,
+            "e1": SQPI2 / (7.0 - 3.0 * e),
+            "e2": SQPI2 * (1.0 + e) * (3.0 * e + 1.0) / (4.0 * (7.0 - 3.0 * e)),
+            "e3": SQPI2 * ((1.0 + e) * (3.0 * e - 1.0) / (8.0 * (7.0 - 3.0 * e)) + 1.0 / math.pi) * (1.0 + e),
+            "k1": SQ2PI / ((1.0 + e) * (19.0 - 15.0 * e)),
+            "k2": SQ2PI * 3.0 * (2.0 * e * e + e + 1.0) / (8.0 * (19.0 - 15.0 * e)),
+            "k3": SQ2PI * (9.0 * (1.0 + e) * (2.0 * e - 1.0) / (32.0 * (19.0 - 15.0 * e)) + 1.0 / (4.0 * math.pi))
+            * (1.0 + e),
+            "l0": -SQPI2 * 3.0 * e * d / (16.0 * (19.0 - 15.0 * e)),
+            "l1": 3.0 * (1.0 + e),
+        }
 
     # -- conversions -----------------------------------------------------------------------------------
     def _to_fft(self, B: np.ndarray) -> np.ndarray:
@@ -278,36 +308,145 @@ class Hydro2D:
     # -- right-hand side -------------------------------------------------------------------------------
     def rhs(self, S: np.ndarray, s: float, check: bool = False) -> np.ndarray:
         """d S / ds in the sheared frame at frame time s (Eqs. (1)-(6)); ``check`` raises on unphysical fields."""
-        eps = self.eps
-        ikx = 1j * self.kx
-        iky = 1j * self.wavevector_y(s)
-        f = self._irfft(np.concatenate([S, ikx * S, iky * S]))
+        U = ((S - self.base_state()).reshape(4, -1) * _D_INV[:, None]).T
+        return (self.rhs_modes(np.ascontiguousarray(U), s, check).T * _D[:, None]).reshape(S.shape)
+
+    def rhs_modes(self, U: np.ndarray, s: float, check: bool = False) -> np.ndarray:
+        """The right-hand side on the integrator's layout: U (modes, 4) complex is the disturbance S - phi_0 in
+        the basis D^-1 = diag(1, -i, -i, 1) where the linear blocks are real; returns d U / ds in the same layout.
+
+        Grid coefficients carry the sign (-1)^(m+n) of the corner origin and the factor D; both are folded into
+        the multipliers of the values and the derivatives i k_x, i K_y(s), so a right-hand side is three batched
+        inverse and two forward real FFTs plus the pointwise algebra of Eqs. (4)-(6)."""
+        eps, M = self.eps, self._modes
+        ky = (self.ky[:, None] - eps * s * self.kx[None, :]).ravel()
+        G = U.T * self._dsign  # (4, modes): grid coefficients of the disturbance
+        G[0, self._mean] += self.nu0
+        G[3, self._mean] += self.theta0
+        buf = self._inbuf
+        buf[:, self._rows, : self.Mx + 1] = np.concatenate([G, G * self._ikx_flat, G * (1j * ky)]).reshape(
+            (12,) + self.band_shape
+        )
+        f = self._irfft_buf(buf)
         nu, up, w, th, nux, upx, wx, thx, nuy, upy, wy, thy = f
         if check and not (th.min() > 0.0 and nu.min() > 0.0 and nu.max() < self.nu_limit):
             raise _Unphysical(self.physical_message(nu, th))
-        tr = transport(nu, self.e, self.delta)
+        p, xi, eta, kappa, lam, nu2g = self._transport_grid(nu)
         sq = np.sqrt(th)
-        es = tr["eta"] * sq
-        gxy = eps + upy
+        hes = eta * sq
+        hes *= 0.5  # eta theta^(1/2) / 2
         div = upx + wy
-        iso = tr["p"] * th - tr["xi"] * sq * div
-        half = 0.5 * es * (upx - wy)  # eta theta^(1/2) e_xx, e_yy = -e_xx
-        pxx, pyy = iso - half, iso + half
-        pxy = -0.5 * es * (gxy + wx)
-        lt = tr["lambda"] * th
-        qx = -sq * (tr["kappa"] * thx + lt * nux)
-        qy = -sq * (tr["kappa"] * thy + lt * nuy)
-        F = self._rfft(np.stack([nu * up, nu * w, pxx, pxy, pyy, qx, qy]))
-        out = np.empty_like(S)
-        out[0] = -(ikx * F[0] + iky * F[1])
-        D = self._irfft(np.stack([ikx * F[2] + iky * F[3], ikx * F[3] + iky * F[4], ikx * F[5] + iky * F[6]]))
+        d = upx - wy  # 2 e_xx = -2 e_yy
+        exy = upy + eps
+        exy += wx  # 2 e_xy (total velocity)
+        iso = p * th
+        xi *= sq
+        xi *= div
+        iso -= xi  # p theta - xi theta^(1/2) div v, Eq. (4)
+        half = hes * d
+        out7 = self._out7
+        np.multiply(nu, up, out=out7[0])
+        np.multiply(nu, w, out=out7[1])
+        np.subtract(iso, half, out=out7[2])  # P_xx
+        np.multiply(hes, exy, out=out7[3])
+        np.negative(out7[3], out=out7[3])  # P_xy
+        np.add(iso, half, out=out7[4])  # P_yy
+        lam *= th
+        qx = np.multiply(kappa, thx, out=out7[5])  # q, Eq. (5)
+        nux *= lam
+        qx += nux
+        qx *= sq
+        np.negative(qx, out=qx)
+        qy = np.multiply(kappa, thy, out=out7[6])
+        nuy *= lam
+        qy += nuy
+        qy *= sq
+        np.negative(qy, out=qy)
+        F = self._rfft_band(out7)  # (7, modes), grid sign removed
+        ikx, iky = self._ikx_flat, 1j * ky
+        out = np.empty((M, 4), complex)
+        out[:, 0] = -(ikx * F[0] + iky * F[1])
+        div_in = self._inbuf3
+        fl = np.stack([ikx * F[2] + iky * F[3], ikx * F[3] + iky * F[4], ikx * F[5] + iky * F[6]])
+        div_in[:, self._rows, : self.Mx + 1] = (fl * self._sign_flat).reshape((3,) + self.band_shape)
+        Dv = self._irfft_buf(div_in)
         inv = 1.0 / nu
-        r_u = -(up * upx + w * gxy) - D[0] * inv
-        r_w = -(up * wx + w * wy) - D[1] * inv
-        pgv = pxx * upx + pxy * (gxy + wx) + pyy * wy
-        chi = self.ce * nu * nu * tr["g"] * sq * (4.0 * th - 3.0 * SQPI2 * sq * div)
-        r_t = -(up * thx + w * thy) - 2.0 * inv * (pgv + D[2] + chi)
-        out[1:] = self._rfft(np.stack([r_u, r_w, r_t]))
+        r3 = self._out3
+        r_u = np.multiply(w, upy, out=r3[0])  # Eq. (2), x: -(u' d_x u' + w (eps + d_y u')) - div P_x / nu
+        r_u += eps * w
+        upx *= up
+        r_u += upx
+        Dv[0] *= inv
+        r_u += Dv[0]
+        np.negative(r_u, out=r_u)
+        r_w = np.multiply(up, wx, out=r3[1])  # Eq. (2), y
+        wy_w = w * wy
+        r_w += wy_w
+        Dv[1] *= inv
+        r_w += Dv[1]
+        np.negative(r_w, out=r_w)
+        # P : grad v = P_xx d_x u + P_yy d_y w + P_xy (2 e_xy) = iso div - hes (d^2 + (2 e_xy)^2)
+        d *= d
+        exy *= exy
+        d += exy
+        d *= hes
+        pgv = iso * div
+        pgv -= d
+        chi = 4.0 * th
+        div *= sq
+        div *= 3.0 * SQPI2
+        chi -= div
+        chi *= nu2g
+        chi *= sq
+        chi *= self.ce  # Eq. (6)
+        pgv += Dv[2]
+        pgv += chi
+        pgv *= inv
+        r_t = np.multiply(up, thx, out=r3[2])  # Eq. (3)
+        thy *= w
+        r_t += thy
+        pgv *= 2.0
+        r_t += pgv
+        np.negative(r_t, out=r_t)
+        R = self._rfft_band(r3)
+        out[:, 1] = -1j * R[0]
+        out[:, 2] = -1j * R[1]
+        out[:, 3] = R[2]
+        return out
+
+    def _transport_grid(self, nu: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Table 1 and Eq. (7) on the grid with the e-dependent constants folded: p, xi, eta, kappa, lambda, nu^2 g."""
+        c = self._tc
+        om = 1.0 - nu
+        a = 1.0 - (7.0 / 16.0) * nu
+        inv_om2 = 1.0 / (om * om)
+        g = a * inv_om2
+        ig = (om * om) / a
+        nu2g = nu * nu * g
+        p = 0.5 * nu + c["p"] * nu2g
+        xi = c["xi"] * nu2g
+        eta = c["e1"] * ig + c["e2"] * nu + c["e3"] * nu2g
+        kappa = c["k1"] * ig + c["k2"] * nu + c["k3"] * nu2g
+        dnu2g = (2.0 * nu * a - (7.0 / 16.0) * nu * nu) * inv_om2 + 2.0 * nu2g / om
+        lam = c["l0"] * (4.0 * ig / nu + c["l1"]) * dnu2g
+        return p, xi, eta, kappa, lam, nu2g
+
+    def _irfft_buf(self, buf: np.ndarray) -> list[np.ndarray]:
+        """Inverse real FFTs of a stack of rfft2-layout coefficients, in chunks of FFT_CHUNK fields; the grid fields
+        as a list (views into the chunks' outputs, no copy)."""
+        out: list[np.ndarray] = []
+        for i in range(0, buf.shape[0], FFT_CHUNK):
+            out.extend(sfft.irfft2(buf[i : i + FFT_CHUNK], s=(self.Ny, self.Nx), norm="forward", workers=self.workers))
+        return out
+
+    def _rfft_band(self, f: np.ndarray) -> np.ndarray:
+        """Forward real FFTs of a stack of grid fields, restricted to the band: (k, modes), centred coefficients."""
+        k = f.shape[0]
+        out = np.empty((k, self._modes), complex)
+        for i in range(0, k, FFT_CHUNK):
+            F = sfft.rfft2(f[i : i + FFT_CHUNK], norm="forward", workers=self.workers)
+            out[i : i + FFT_CHUNK] = F[:, self._rows, : self.Mx + 1].reshape(F.shape[0], -1)
+        out *= self._sign_flat
         return out
 
     def physical_message(self, nu: np.ndarray, th: np.ndarray) -> str:
@@ -326,17 +465,19 @@ class Hydro2D:
 
     def resolution_message(self, S: np.ndarray) -> str:
         """Under-resolution: the outer third of the band (|n| > 2My/3 or m > 2Mx/3) holds more than
-        resolution_tol of the largest non-mean coefficient ('' if resolved or the check is off)."""
+        resolution_tol of the largest non-mean coefficient, and more than round-off (1e-14 of the mean fields)
+        ('' if resolved, decayed to round-off, or the check is off)."""
         tol = self.params.resolution_tol
         if tol is None:
             return ""
         a = np.abs(S).max(axis=0)
+        floor = 1e-14 * float(a[self.My, 0])
         a[self.My, 0] = 0.0
         outer = (np.abs(self.n)[:, None] > (2 * self.My) // 3) | (self.m[None, :] > (2 * self.Mx) // 3)
-        big = a.max()
-        if big > 0.0 and a[outer].max() > tol * big:
+        big, edge = a.max(), a[outer].max()
+        if big > 0.0 and edge > tol * big and edge > floor:
             return (
-                f"under-resolved (increase Nx, Ny): the outer third of the band holds {a[outer].max() / big:.2e} "
+                f"under-resolved (increase Nx, Ny): the outer third of the band holds {edge / big:.2e} "
                 f"of the largest mode (> resolution_tol={tol:g})"
             )
         return ""
@@ -460,18 +601,35 @@ class ETDRK4:
     E = exp(hL), E2 = exp(hL/2), Q = h/2 phi_1(hL/2), f1 = h (phi_1 - 3 phi_2 + 4 phi_3), f2 = h (2 phi_2 - 4 phi_3),
     f3 = h (4 phi_3 - phi_2).  The mean density coefficient is carried unchanged (its right-hand side is
     exactly zero), so the mass is conserved bit for bit.
+
+    Step lattice and phase cache.  The steps run on a lattice of the remap period: P (even) steps of
+    h0 = t_r / P <= dt per period, s_j = -t_r/2 + j h0 (s = 0, the start, is s_(P/2)).  The blocks depend on s only
+    through K_y(s) = k_y - eps s k_x, so the P phases of a period repeat after every remap and their
+    phi-functions (seven real 4x4 matrices per mode, 896 bytes, held as block-diagonal sparse matrices) are
+    computed once and kept, up to ``cache_mb`` megabytes; phases beyond the cap are recomputed at every use (same
+    values, bit for bit).  An output time
+    off the lattice is reached by a shortened step and the lattice rejoined by another (both computed afresh).
     """
 
-    def __init__(self, model: Hydro2D, S: np.ndarray, dt: float | None = None):
-        """Start at t = 0 (sheared frame = lab frame) from the band state S; ``dt`` overrides the model's step.
-        A run resumes from a checkpoint with ``set_state``."""
+    def __init__(self, model: Hydro2D, S: np.ndarray, dt: float | None = None, cache_mb: float | None = None):
+        """Start at t = 0 (sheared frame = lab frame) from the band state S; ``dt`` overrides the model's step,
+        ``cache_mb`` the memory cap of the phase cache (default PHI_CACHE_MB; 0 disables the cache).  A run
+        resumes from a checkpoint with ``set_state``."""
         self.model = model
         dt = model.dt if dt is None else finite_real("dt", dt)
         if not dt > 0.0:
             raise ParameterError(f"dt={dt:g}: must be > 0")
+        cache_mb = PHI_CACHE_MB if cache_mb is None else finite_real("cache_mb", cache_mb)
+        if not 0.0 <= cache_mb <= 1e6:
+            raise ParameterError(f"cache_mb={cache_mb:g}: must satisfy 0 <= cache_mb <= 1e6")
         self.dt = dt
+        self.P = 2 * max(1, math.ceil(model.t_r / (2.0 * dt) - 1e-9))
+        self.h0 = model.t_r / self.P
+        self.cap_bytes = int(cache_mb * 2**20)
+        self._cache: dict[int, tuple[np.ndarray, ...]] = {}
+        self._cached_bytes = 0
+        self.cache_stats = {"hits": 0, "misses": 0, "fresh": 0}
         self.S0 = model.base_state()
-        self._d = np.array([1.0, -1j, -1j, 1.0])[:, None]  # u -> D^-1 u
         self.set_state({"S": S, "t": 0.0, "step": 0, "remaps": 0})
 
     # -- state -----------------------------------------------------------------------------------------
@@ -499,66 +657,142 @@ class ETDRK4:
         """Frame time, t - remaps * t_r, in [-t_r/2, t_r/2]."""
         return self.t - self.remaps * self.model.t_r
 
+    def cache_info(self) -> dict:
+        """Phases per remap period, phases held, their memory against the cap, hits / misses / fresh steps."""
+        nbytes = self._cached_bytes
+        M = self.model._modes
+        per = 7 * (16 * 8 * M + 4 * M + 4 * (M + 1))  # float64 blocks, int32 block indices and pointers
+        return {"phases_per_period": self.P, "h0": self.h0, "phases_cached": len(self._cache), "bytes": nbytes,
+                "bytes_per_phase": per, "bytes_all_phases": per * self.P, "cap_bytes": self.cap_bytes,
+                **self.cache_stats}  # fmt: skip
+
     # -- one step --------------------------------------------------------------------------------------
-    def _pair(self, v: np.ndarray) -> np.ndarray:
-        """Complex band vector (4, ...) -> real pairs (modes, 4, 2) in the basis where L is real."""
-        w = (v * self._d.reshape((4,) + (1,) * (v.ndim - 1))).reshape(4, -1)
-        return np.stack([w.real.T, w.imag.T], axis=-1)
+    def _U(self) -> np.ndarray:
+        """The disturbance S - phi_0 in the real-block basis, layout (modes, 4) complex."""
+        return np.ascontiguousarray(((self.S - self.S0).reshape(4, -1) * _D_INV[:, None]).T)
 
-    def _unpair(self, P: np.ndarray) -> np.ndarray:
-        w = (P[..., 0] + 1j * P[..., 1]).T / self._d
-        return w.reshape((4,) + self.model.band_shape)
-
-    def _N(self, U: np.ndarray, s: float, L: np.ndarray, check: bool = False) -> np.ndarray:
-        F = self.model.rhs(self.S0 + self._unpair(U), s, check=check)
-        return self._pair(F) - L @ U
-
-    def _step(self, h: float) -> None:
-        s = self.s
-        L = self.model.band_blocks(s + 0.5 * h).reshape(-1, 4, 4)
-        E2, q1, E, p1, p2, p3 = phi_functions(h * L)
-        Q = 0.5 * h * q1
-        f1, f2, f3 = h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3), h * (4.0 * p3 - p2)
-        U = self._pair(self.S - self.S0)
-        Nu = self._N(U, s, L, check=True)
-        E2u = E2 @ U
-        a = E2u + Q @ Nu
-        Na = self._N(a, s + 0.5 * h, L)
-        b = E2u + Q @ Na
-        Nb = self._N(b, s + 0.5 * h, L)
-        c = E2 @ a + Q @ (2.0 * Nb - Nu)
-        Nc = self._N(c, s + h, L)
-        new = E @ U + f1 @ Nu + f2 @ (Na + Nb) + f3 @ Nc
+    def _set_U(self, U: np.ndarray) -> None:
         mean = self.S[0, self.model.My, 0]
-        self.S = self.S0 + self._unpair(new)
+        self.S = self.S0 + (U.T * _D[:, None]).reshape(self.S.shape)
         self.S[0, self.model.My, 0] = mean
+
+    def _phis(self, h: float, s_mid: float) -> tuple[np.ndarray, ...]:
+        """(E2, Q, phi_1, phi_2, f1, f2, f3) of h L(K(s_mid)) for every mode (the step's seven real 4x4 stacks)."""
+        L = self.model.band_blocks(s_mid).reshape(-1, 4, 4)
+        E2, q1, _, p1, p2, p3 = phi_functions(h * L)
+        stacks = (E2, 0.5 * h * q1, p1, p2, h * (p1 - 3.0 * p2 + 4.0 * p3), h * (2.0 * p2 - 4.0 * p3),
+                  h * (4.0 * p3 - p2))  # fmt: skip
+        return tuple(_block_diagonal(A) for A in stacks)
+
+    def _lattice_phis(self, j: int) -> tuple[np.ndarray, ...]:
+        hit = self._cache.get(j)
+        if hit is not None:
+            self.cache_stats["hits"] += 1
+            return hit
+        self.cache_stats["misses"] += 1
+        ph = self._phis(self.h0, -0.5 * self.model.t_r + (j + 0.5) * self.h0)
+        size = sum(a.data.nbytes + a.indices.nbytes + a.indptr.nbytes for a in ph)
+        if self._cached_bytes + size <= self.cap_bytes:
+            self._cache[j] = ph
+            self._cached_bytes += size
+        return ph
+
+    def _step(self, h: float, s: float, ph: tuple[np.ndarray, ...]) -> None:
+        """The scheme of the class docstring written on F = L u + N (no L u to subtract at each stage): with
+        z = hL, Q L = E2 - I, f1 L = E - 3 phi_1 + 4 phi_2, f2 L = 2 phi_1 - 4 phi_2, f3 L = 4 phi_2 - phi_1 - I,
+            a = u + Q F(u),   b = a - E2 Q F(u) + Q F(a),   c = E2 (u + a - 2b) + 2b - u + Q (2 F(b) - F(u)),
+            u' = phi_1 (3u - 2(a + b) + c) - 4 phi_2 (u - (a + b) + c) + c + f1 F(u) + f2 (F(a) + F(b)) + f3 F(c)."""
+        E2, Q, p1, p2, f1, f2, f3 = ph
+        rhs = self.model.rhs_modes
+        u = self._U()
+        Fu = rhs(u, s, check=True)
+        QFu = _mv(Q, Fu)
+        a = u + QFu
+        Fa = rhs(a, s + 0.5 * h)
+        b = _mv(Q, Fa)
+        b -= _mv(E2, QFu)
+        b += a
+        Fb = rhs(b, s + 0.5 * h)
+        w = u + a
+        w -= 2.0 * b
+        c = _mv(E2, w)
+        w = 2.0 * Fb
+        w -= Fu
+        c += _mv(Q, w)
+        c += 2.0 * b
+        c -= u
+        Fc = rhs(c, s + h)
+        ab = a + b
+        w = 3.0 * u
+        w -= 2.0 * ab
+        w += c
+        new = _mv(p1, w)
+        w = u - ab
+        w += c
+        w *= 4.0
+        new -= _mv(p2, w)
+        new += c
+        new += _mv(f1, Fu)
+        Fa += Fb
+        new += _mv(f2, Fa)
+        new += _mv(f3, Fc)
+        self._set_U(new)
 
     # -- advancing -------------------------------------------------------------------------------------
     def advance(self, t_end: float) -> None:
-        """Step to t_end (>= t) with steps <= dt, landing exactly on every remap time (j + 1/2) t_r and on t_end.
-        Raises BlowUp (step, time) if the fields leave the physical domain."""
+        """Step to t_end (>= t) on the step lattice (steps h0 <= dt, every remap time (j + 1/2) t_r a lattice
+        point), with shortened steps to land on an off-lattice t_end.  Raises BlowUp (step, time) if the fields
+        leave the physical domain."""
         t_end = finite_real("t_end", t_end)
         if t_end < self.t:
             raise ParameterError(f"t_end={t_end:g}: must be >= the current time {self.t:g}")
         if (t_end - self.t) / self.dt > MAX_STEPS:
             raise ParameterError(f"t_end={t_end:g}: more than {MAX_STEPS:.0e} steps of dt={self.dt:g} in one advance")
-        t_r = self.model.t_r
-        while self.t < t_end:
-            t_remap = (self.remaps + 0.5) * t_r
-            b = min(t_end, t_remap)
-            a = self.t
-            n = max(1, math.ceil((b - a) / self.dt - 1e-9))
-            h = (b - a) / n
-            for i in range(n):
-                try:
-                    self._step(h)
-                except _Unphysical as exc:
-                    raise BlowUp(f"blow-up at t={self.t:.6g} (step {self.steps}): {exc}", self.steps, self.t) from None
-                self.steps += 1
-                self.t = a + (i + 1) * h if i < n - 1 else b
-            if self.t >= t_remap:
+        t_r, h0, P = self.model.t_r, self.h0, self.P
+        snap = 1e-9 * h0
+        while self.t < t_end - snap:
+            base = self.remaps * t_r - 0.5 * t_r  # time of lattice point 0 of this period
+            x = (self.t - base) / h0
+            j = round(x)
+            on = abs(x - j) <= 1e-9
+            nxt = j + 1 if on else math.floor(x) + 1
+            t_next = base + nxt * h0
+            if t_end >= t_next - snap:
+                target, lattice = t_next, True
+            else:
+                target, lattice = t_end, False
+            s = self.t - self.remaps * t_r
+            if on and lattice:
+                h, s = h0, -0.5 * t_r + j * h0
+                ph = self._lattice_phis(j)
+            else:
+                h = target - self.t
+                self.cache_stats["fresh"] += 1
+                ph = self._phis(h, s + 0.5 * h)
+            try:
+                self._step(h, s, ph)
+            except _Unphysical as exc:
+                raise BlowUp(f"blow-up at t={self.t:.6g} (step {self.steps}): {exc}", self.steps, self.t) from None
+            self.steps += 1
+            if lattice and nxt == P:
                 self.S = self.model.remap(self.S)
                 self.remaps += 1
+                self.t = self.remaps * t_r - 0.5 * t_r
+            else:
+                self.t = target
+
+
+def _block_diagonal(A: np.ndarray) -> sparse.bsr_matrix:
+    """A stack of real 4x4 blocks (modes, 4, 4) as one block-diagonal sparse matrix (BSR: a compiled product
+    about twice as fast as numpy's stacked matmul on 4x4 blocks)."""
+    M = A.shape[0]
+    return sparse.bsr_matrix((np.ascontiguousarray(A), np.arange(M), np.arange(M + 1)), shape=(4 * M, 4 * M))
+
+
+def _mv(A: sparse.bsr_matrix, U: np.ndarray) -> np.ndarray:
+    """Real blocks (block-diagonal, 4x4) times complex vectors (modes, 4), real and imaginary parts at once."""
+    V = A @ U.view(float).reshape(4 * U.shape[0], 2)
+    return V.reshape(U.shape[0], 8).view(complex)
 
 
 def run(
