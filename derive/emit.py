@@ -67,7 +67,9 @@ COEFFICIENT_INPUTS = (*MODEL_INPUTS, "coefficients.py", "multiscale.py")
 """... generated/coefficients.json and linear_survey.json."""
 HYBRID_INPUTS = (*COEFFICIENT_INPUTS, "hybrid.py")
 """... generated/hybrid.json."""
-REPORT_INPUTS = (*HYBRID_INPUTS, "report.py", "studies/results/direct_check.json")
+REPORT_INPUTS = (*HYBRID_INPUTS, "report.py", "closure.py", "generated/regimes.json",
+                 "studies/results/direct_check.json", "studies/results/closure_check.json",
+                 "studies/results/dns2d.json", "studies/results/dns2d_tdgl.json")
 """... generated/derivation.md and coefficients.svg (the studies' committed results are data it reads)."""
 
 

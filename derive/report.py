@@ -13,11 +13,19 @@ from pathlib import Path
 import mpmath
 import sympy as sp
 
-from . import coefficients, emit, homogeneous, hybrid, linear, multiscale
+from . import closure, coefficients, emit, homogeneous, hybrid, linear, multiscale
 from . import hydrodynamics as hd
 
 STUDIES = Path(__file__).resolve().parent.parent / "studies" / "results"
 """The committed results of the studies (data only: the derivation reads them, never their code)."""
+
+
+def _load(path: Path) -> dict | None:
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _g(x: object, fmt: str = ".4g") -> str:
+    return "-" if x is None else format(x, fmt)
 
 PAPER = {
     "unstable_at": "homogeneous state linearly unstable at nu0 = 0.20 and 0.26 (most unstable mode layering)",
@@ -174,6 +182,116 @@ def _hybrid_section(hyb: dict) -> list[str]:
     return lines
 
 
+def _regimes_section(generated: Path) -> list[str]:
+    reg = _load(generated / "regimes.json")
+    if reg is None:
+        return []
+    cr = reg["crossings"]
+    rows = {round(r["nu0"], 2): r for r in reg["critical_box"] if "L_c" in r}
+    lines = [
+        "\n## 8. Coefficients of any box, and where the TDGL holds (generated/regimes.json)\n",
+        "The coefficients of any box height $L$ and temperature come from the run-time expansion "
+        "(`solver/landau.py`: the generated right-hand side `generated/layering.py` evaluated on truncated "
+        "power series, the Stuart-Watson hierarchy of section 4 in double precision, eps -> 0 by extrapolation); "
+        "its tests equal this derivation to 1e-10 at sampled $(\\nu_0, \\theta_0, L)$. The critical box $L_c$ is "
+        "where the longest harmonic $q = 2\\pi/(\\epsilon L)$ is marginal.\n",
+        "![regimes](regimes.svg)\n",
+        "| crossing (theta0 = 1, eps = 0.01) | nu0 |",
+        "|---|---|",
+        f"| long-wave onset (sigma''(0) = 0) | {_g(cr.get('long_wave_onset_nu0'), '.6f')} |",
+        f"| c5 = 0 in the critical box | {_g(cr.get('c5_sign_change_nu0'), '.6f')} |",
+        f"| c3 = 0 in the critical box | {_g(cr.get('c3_sign_change_nu0'), '.6f')} |",
+        "\n| nu0 | L_c (d) | eps L_c | q_c | c3 | c5 | gap_ok |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for nu in (0.35, 0.38, 0.40, 0.45, 0.50, 0.55, 0.60):
+        r = min(rows.values(), key=lambda x: abs(x["nu0"] - nu)) if rows else None
+        if r is not None and abs(r["nu0"] - nu) < 0.02:
+            lines.append(f"| {r['nu0']:.4f} | {r['L_c']:.6g} | {0.01 * r['L_c']:.5g} | {r['q_c']:.5g} | "
+                         f"{r['c3']:.4g} | {r['c5']:.4g} | {r['gap_ok']} |")
+    lines.append(
+        "\n**For the theorist.** With the paper's equations and box ($\\zeta \\in [-1, 1)$), the homogeneous shear "
+        "state is linearly stable at every density the long-wave ordering resolves, and at $\\theta_0 = 1$ both "
+        "$c_3$ and $c_5$ are positive at every $\\nu_0$ in $[0.05, 0.6]$: none of the paper's three regimes "
+        "(supercritical below 0.245, subcritical with a saturating quintic for 0.245-0.275, neither above) "
+        "appears. In the paper's box the signs are set by $\\theta_0$ (through $q_c \\sqrt{\\theta_0}$), not by "
+        f"$\\nu_0$. Layering instability needs $\\nu_0 > {_g(cr.get('long_wave_onset_nu0'), '.4f')}$ and a box taller "
+        "than $L_c$; in the critical box the sequence in density is: neither equation saturates from the onset to "
+        f"$\\nu_0 = {_g(cr.get('c5_sign_change_nu0'), '.4f')}$, the quintic Eq. (17) saturates (c3 > 0, c5 < 0) up to "
+        f"$\\nu_0 = {_g(cr.get('c3_sign_change_nu0'), '.4f')}$, and the bifurcation is supercritical above: three "
+        "regimes, in the reverse order of the paper's, at densities above 0.335, independent of $\\theta_0$ by the "
+        "scaling of Eqs. (1)-(6).\n"
+    )
+    return lines
+
+
+def _closure_section() -> list[str]:
+    chk = _load(STUDIES / "closure_check.json")
+    body = (closure.__doc__ or "").split("\n\n", 1)[1]
+    lines = [
+        "\n## 9. The adiabatic closure of the 2D TDGL (derive/closure.py, the default)\n",
+        "```\n" + body.strip() + "\n```\n",
+    ]
+    if chk is None:
+        return lines
+    lines += [
+        "Against the independent linearised hydrodynamics (`tests/references/sheared_mode.py`, written from the "
+        "paper alone, extended precision), ln(|A(tau)|/|A(0)|) of one sheared-frame mode from the least stable "
+        "eigenvector; closure minus reference (`studies/results/closure_check.json`):\n",
+        "| nu0 | (q_xi, q_zeta) | reference at tau = 0.05 / 0.1 / 0.2 | adiabatic error | H1-H3 error |",
+        "|---|---|---|---|---|",
+    ]
+    for c in chk["cases"]:
+        idx = [c["tau"].index(t) for t in (0.05, 0.1, 0.2) if t in c["tau"]]
+        cols = [" / ".join(f"{c[k][i]:+.3g}" for i in idx) for k in ("reference", "adiabatic_error",
+                                                                   "hybrid-H1-H3_error")]  # fmt: skip
+        lines.append(f"| {c['nu0']} | ({c['q_xi']}, {c['q_zeta']}) | " + " | ".join(cols) + " |")
+    lines.append(
+        "\nThe oblique (tilted) modes are destroyed within $\\tau \\approx 0.1$, as the paper says; the H1-H3 "
+        "closure keeps them (its D-bar_1 vanishes by $\\tau \\approx 0.05$) and misses by tens to hundreds of "
+        "e-folds. The paper's finite-difference scheme cannot carry the adiabatic closure (its long-wave "
+        "expansion is backward diffusion, $D_1 D - D_2^2/4 < 0$): `shearband run` refuses it there and runs it "
+        "with the spectral method, exact per Fourier mode.\n"
+    )
+    return lines
+
+
+def _dns2d_section() -> list[str]:
+    dns, cmp = _load(STUDIES / "dns2d.json"), _load(STUDIES / "dns2d_tdgl.json")
+    if dns is None or cmp is None:
+        return []
+    lines = [
+        "\n## 10. The 2D hydrodynamics under Lees-Edwards shear against the 2D TDGL\n",
+        "The direct simulation (`hydro/hydro2d.py`: Eqs. (1)-(6), pseudo-spectral in the sheared frame with "
+        "Rogallo's remap, ETDRK4 on the 4 x 4 blocks; `studies/dns2d.py`, `studies/dns2d_tdgl.py`) of the paper's "
+        f"scenes, initial data mapped from the TDGL's seeded sines ({cmp.get('mapping', '')}).\n",
+        "![DNS and TDGL](../studies/results/dns2d_tdgl.png)\n",
+        "| scene | tau | x-variance / initial: DNS | linear sheared modes | TDGL adiabatic | TDGL H1-H3 |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name in ("dns-paper-nu020", "dns-paper-nu026"):
+        c = cmp.get(name, {})
+        for t in ("0.01", "0.02", "0.05", "0.1", "0.2"):
+            vals = [c.get(k, {}).get("x_variance_normalised", {}).get(t)
+                    for k in ("dns", "linear_sheared_modes", "adiabatic", "hybrid-H1-H3")]  # fmt: skip
+            lines.append(f"| {name} | {t} | " + " | ".join(_g(v, ".2e") for v in vals) + " |")
+    band = dns.get("dns-band-nu045", {})
+    if band:
+        lines.append(
+            f"\nUnstable scene (nu0 = 0.45, L = {band['model']['Ly']:.6g} d = 1.05 L_c, a {band['model']['Nx']} x "
+            f"{band['model']['Ny']} grid): started from the saturated 1D band (Newton) plus x-dependent disturbances, "
+            f"the band stays, homogeneous in x (final x-variance {band['x_variance_of_final_field_max']:.1e}), with "
+            f"the 1D amplitude: {band['band_amplitude_final']:.7g} against {band['band_amplitude_1d']:.7g} "
+            "(density Fourier amplitude).\n"
+        )
+    lines.append(
+        "The DNS follows the linear sheared-mode theory until its round-off floor; the 2D TDGL with the "
+        "adiabatic closure follows it within about a decade while the x-structure matters, the H1-H3 closure "
+        "keeps the x-structure alive for orders of magnitude too long.\n"
+    )
+    return lines
+
+
 def report(generated: Path) -> str:
     """The Markdown text of generated/derivation.md."""
     doc = json.loads((generated / "coefficients.json").read_text())
@@ -282,6 +400,9 @@ def report(generated: Path) -> str:
         out.append(f"| {s['theta0']} | {s['max_sigma_q_pi']:.4g} | {s['long_wave_crossings']} | {boxes} | {signs} |")
     out += [
         *_hybrid_section(hyb),
+        *_regimes_section(generated),
+        *_closure_section(),
+        *_dns2d_section(),
         "\n## 7. The paper's statements against the derivation\n",
         "| statement of the paper | paper | derived here |",
         "|---|---|---|",
