@@ -22,14 +22,25 @@ L(k) = C0 + k_x A_x + k_y A_y + k_x^2 B_xx + k_x k_y B_xy + k_y^2 B_yy, so along
 polynomial in t.  That makes a Taylor-series integrator natural: with y(t0 + s) = sum_n c_n s^n and
 L(t0 + s) = M0 + s M1 + s^2 M2, (n + 1) c_(n+1) = M0 c_n + M1 c_(n-1) + M2 c_(n-2) exactly.  It is run in
 fixed-point big-integer arithmetic (2^-bits resolution relative to the renormalised solution, log of the norm
-accumulated separately), which is exact apart from one rounding per product: extended precision at a few
-times the speed of mpmath objects.  mpmath is used for the coefficients, the energy balance and the eigenvectors.
+accumulated separately), exact apart from one rounding per Taylor coefficient and summed until the terms vanish
+at that resolution: extended precision at a few times the speed of mpmath objects.  mpmath is used for the
+coefficients, the energy balance and the eigenvectors.
+
+Why extended precision: while k_y(t) passes through 0 all four branches mix at O(1); afterwards one real branch
+is least damped and the others fall behind it by e^-(hundreds); when an acoustic branch later becomes the least
+damped one, it grows back from that exponentially small seed.  Round-off seeds it too, at 10^-dps, so the
+answer is right only once 10^-dps is far below the true seed (dps ~ 50 at nu0 = 0.2, ~ 150 at nu0 = 0.26 for the
+table's cases; `python -m tests.references.sheared_mode` regenerates sheared_mode_table.json with the checks).
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
+import time
 from collections.abc import Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
 import mpmath
@@ -67,8 +78,18 @@ def _transport_mp(nu: Any, e: Any) -> dict[str, Any]:
         + (9 * (1 + e) * (2 * e - 1) / (32 * (19 - 15 * e)) + 1 / (4 * pi)) * (1 + e) * n2g
     )
     lam = -sqpi2 * 3 * e * (1 - e) / (16 * (19 - 15 * e)) * (4 / (nu * g) + 3 * (1 + e)) * dn2g
-    return {"g": g, "n2g": n2g, "dn2g": dn2g, "p": p, "dp": dp, "xi": xi, "eta": eta, "deta": deta,
-            "kappa": kappa, "lambda": lam}
+    return {
+        "g": g,
+        "n2g": n2g,
+        "dn2g": dn2g,
+        "p": p,
+        "dp": dp,
+        "xi": xi,
+        "eta": eta,
+        "deta": deta,
+        "kappa": kappa,
+        "lambda": lam,
+    }
 
 
 def restitution(nu0: float, theta0: float, eps: float, dps: int = 30) -> Any:
@@ -147,8 +168,14 @@ def coefficients(nu0: float, theta0: float, eps: float) -> dict[str, np.ndarray]
 
 
 def _combine(mats: dict[str, Any], kx: Any, ky: Any) -> Any:
-    return (mats["C0"] + kx * mats["Ax"] + ky * mats["Ay"] + kx * kx * mats["Bxx"] + kx * ky * mats["Bxy"]
-            + ky * ky * mats["Byy"])
+    return (
+        mats["C0"]
+        + kx * mats["Ax"]
+        + ky * mats["Ay"]
+        + kx * kx * mats["Bxx"]
+        + kx * ky * mats["Bxy"]
+        + ky * ky * mats["Byy"]
+    )
 
 
 def operator(nu0: float, theta0: float, eps: float, kx: float, ky: float, dps: int | None = None) -> Any:
@@ -176,8 +203,9 @@ def _sparse(mat: Any, mask: np.ndarray, bits: int) -> list[list[tuple[int, int, 
     return [[(j, *_fixed(mat[i, j], bits)) for j in range(4) if mask[i, j]] for i in range(4)]
 
 
-def _taylor_step(yr: list[int], yi: list[int], rows: Sequence[list[list[tuple[int, int, int]]]], bits: int,
-                 max_order: int = 4000) -> tuple[list[int], list[int], int]:
+def _taylor_step(
+    yr: list[int], yi: list[int], rows: Sequence[list[list[tuple[int, int, int]]]], bits: int, max_order: int = 4000
+) -> tuple[list[int], list[int], int]:
     """y(t0 + h) = sum_n c_n from (n + 1) c_(n+1) = N0 c_n + N1 c_(n-1) + N2 c_(n-2), N_m = h^(m+1) M_m.
 
     Terms are summed until len(rows) consecutive ones vanish at the 2^-bits resolution, after which the exact
@@ -232,9 +260,18 @@ def _precision(dps: int, rho: float) -> tuple[int, int]:
     return bits, int(math.ceil(bits / math.log2(10))) + 10
 
 
-def _trajectory(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: float, taus: Sequence[float],
-                start: str | Sequence[complex], dps: int, rho: float,
-                stats: dict[str, Any] | None) -> Iterator[tuple[Any, Any, list[Any], Any]]:
+def _trajectory(
+    nu0: float,
+    theta0: float,
+    eps: float,
+    q_xi: float,
+    q_zeta: float,
+    taus: Sequence[float],
+    start: str | Sequence[complex],
+    dps: int,
+    rho: float,
+    stats: dict[str, Any] | None,
+) -> Iterator[tuple[Any, Any, list[Any], Any]]:
     """Yield (t, k_y(t), y, ln_scale) at each t = tau/eps^2, the solution being y e^ln_scale (mpmath numbers).
 
     Steps are sized so that ||h M0|| + h^2 ||M1|| + h^3 ||M2|| <= rho (inf-norms) and land on every output time.
@@ -297,9 +334,18 @@ def _trajectory(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: floa
             yield t, ky_init + slope * t, y, (exp2 + bits) * mpmath.log(2)
 
 
-def ln_ratio_mp(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: float, taus: Sequence[float],
-                start: str | Sequence[complex] = "least-stable", dps: int = 60, rho: float = 8.0,
-                stats: dict[str, Any] | None = None) -> list[Any]:
+def ln_ratio_mp(
+    nu0: float,
+    theta0: float,
+    eps: float,
+    q_xi: float,
+    q_zeta: float,
+    taus: Sequence[float],
+    start: str | Sequence[complex] = "least-stable",
+    dps: int = 200,
+    rho: float = 12.0,
+    stats: dict[str, Any] | None = None,
+) -> list[Any]:
     """ln(|nu_hat(t)| / |nu_hat(0)|) at t = tau/eps^2 as mpmath numbers (see ln_ratio); stats gets the cost."""
     _, wdps = _precision(dps, rho)
     with mpmath.workdps(wdps):
@@ -314,51 +360,261 @@ def ln_ratio_mp(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: floa
     return out
 
 
-def ln_ratio(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: float, taus: Sequence[float],
-             start: str | Sequence[complex] = "least-stable", dps: int = 60, rho: float = 8.0) -> list[float]:
+def ln_ratio(
+    nu0: float,
+    theta0: float,
+    eps: float,
+    q_xi: float,
+    q_zeta: float,
+    taus: Sequence[float],
+    start: str | Sequence[complex] = "least-stable",
+    dps: int = 200,
+    rho: float = 12.0,
+) -> list[float]:
     """ln(|nu_hat(t)| / |nu_hat(0)|) of one sheared-frame mode, k(0) = eps (q_xi, q_zeta), at t = tau/eps^2.
 
     start='least-stable' begins on the eigenvector of L(k(0)) with the largest real part (or pass a 4-vector).
-    dps digits of resolution are needed beyond the change of least damped branch: the branch that takes over
-    is seeded by components some 10^-40 below the solution (parameters of the table), which round-off must not
-    swamp; the table's generator checks convergence in dps and rho.
+    Resolution 10^-dps is what matters beyond the change of least damped branch: the branch that takes over
+    is seeded by components far below the solution (about 10^-40 at nu0 = 0.2 and beyond 10^-100 at
+    nu0 = 0.26, for the table's parameters), which round-off must not swamp.  The default dps = 200 converges
+    every case of the table (checked there against dps 150 and 300 with other step sizes).
     """
     return [float(v) for v in ln_ratio_mp(nu0, theta0, eps, q_xi, q_zeta, taus, start, dps, rho)]
 
 
-def branches(nu0: float, theta0: float, eps: float, q_xi: float, q_zeta: float, taus: Sequence[float],
-             start: str | Sequence[complex] = "least-stable", dps: int = 60,
-             rho: float = 8.0) -> list[dict[str, Any]]:
-    """Eigen-decomposition of the solution at each tau: eigenvalues of L(k(t)), sorted by decreasing real part,
-    with log10 of |amplitude| x |density component| of each eigenvector relative to the solution's |nu_hat|.
+def _decompose(mats: dict[str, Any], kx: Any, ky: Any, y: list[Any]) -> dict[str, Any]:
+    """Split y = sum_j a_j r_j over the right eigenvectors of L(k) (max-abs 1), by decreasing real part."""
+    vals, vecs = mpmath.eig(_combine(mats, kx, ky))
+    order = sorted(range(4), key=lambda j: -vals[j].real)
+    cols = []
+    for j in order:
+        col = [vecs[r, j] for r in range(4)]
+        big = max(col, key=abs)
+        cols.append([z / big for z in col])
+    amp = mpmath.lu_solve(mpmath.matrix([[cols[j][r] for j in range(4)] for r in range(4)]), mpmath.matrix(y))
+    ynorm = max(abs(z) for z in y)
+    entry: dict[str, Any] = {"k_y": float(ky), "eigenvalues": [], "log10_density_share": [], "log10_norm_share": []}
+    for j in range(4):
+        lam = vals[order[j]]
+        dens = abs(amp[j] * cols[j][0])
+        entry["eigenvalues"].append([float(lam.real), float(lam.imag)])
+        entry["log10_density_share"].append(round(float(mpmath.log10(dens / abs(y[0]))), 2) if dens else None)
+        entry["log10_norm_share"].append(round(float(mpmath.log10(abs(amp[j]) / ynorm)), 2) if amp[j] else None)
+    return entry
 
-    y = sum_j a_j r_j (right eigenvectors r_j, max-abs 1); reported per branch: lambda_j, log10|a_j r_j[0]/y[0]|
-    and log10 ||a_j r_j|| / ||y|| (inf-norms): the branch whose share is ~0 dominates.
+
+def branches(
+    nu0: float,
+    theta0: float,
+    eps: float,
+    q_xi: float,
+    q_zeta: float,
+    taus: Sequence[float],
+    start: str | Sequence[complex] = "least-stable",
+    dps: int = 200,
+    rho: float = 12.0,
+) -> list[dict[str, Any]]:
+    """Eigen-branch content of the solution at each tau (which branch dominates when).
+
+    Per tau: the eigenvalues of L(k(t)) by decreasing real part, log10 |a_j r_j[0] / nu_hat| (share of the
+    density component) and log10 |a_j| / ||y||_inf, for y = sum_j a_j r_j.  The instantaneous decomposition
+    also holds the adiabatic (slaved) corrections, so small shares are upper bounds on the free components.
     """
-    bits, wdps = _precision(dps, rho)
+    _, wdps = _precision(dps, rho)
     mats = {name: mpmath.matrix(val) for name, val in coefficients_mp(nu0, theta0, eps, wdps).items()}
     out = []
     with mpmath.workdps(wdps):
         kx = mpmath.mpf(eps) * mpmath.mpf(q_xi)
         traj = _trajectory(nu0, theta0, eps, q_xi, q_zeta, taus, start, dps, rho, None)
         for tau, (_, ky, y, _) in zip(taus, traj, strict=True):
-            vals, vecs = mpmath.eig(_combine(mats, kx, ky))
-            order = sorted(range(4), key=lambda j: -vals[j].real)
-            cols = []
-            for j in order:
-                col = [vecs[r, j] for r in range(4)]
-                big = max(col, key=abs)
-                cols.append([z / big for z in col])
-            rmat = mpmath.matrix([[cols[j][r] for j in range(4)] for r in range(4)])
-            amp = mpmath.lu_solve(rmat, mpmath.matrix(y))
-            ynorm = max(abs(z) for z in y)
-            entry = {"tau": tau, "k_y": float(ky), "eigenvalues": [], "log10_density_share": [],
-                     "log10_norm_share": []}
-            for j in range(4):
-                lam = vals[order[j]]
-                entry["eigenvalues"].append([float(lam.real), float(lam.imag)])
-                dens = abs(amp[j] * cols[j][0])
-                entry["log10_density_share"].append(float(mpmath.log10(dens / abs(y[0]))) if dens else None)
-                entry["log10_norm_share"].append(float(mpmath.log10(abs(amp[j]) / ynorm)) if amp[j] else None)
-            out.append(entry)
+            out.append({"tau": tau, **_decompose(mats, kx, ky, y)})
     return out
+
+
+def ln_ratio_double(
+    nu0: float,
+    theta0: float,
+    eps: float,
+    q_xi: float,
+    q_zeta: float,
+    taus: Sequence[float],
+    rtol: float = 1e-13,
+    chunk: float = 20.0,
+) -> list[float]:
+    """The same quantity in plain double precision (scipy DOP853, renormalised every `chunk` time units).
+
+    An independent check of the integrator where the problem is well conditioned (before the least damped
+    branch changes); beyond that it shows how far round-off alone moves the answer.
+    """
+    from scipy.integrate import solve_ivp
+
+    mats = coefficients(nu0, theta0, eps)
+    kx, ky0 = eps * q_xi, eps * q_zeta
+    vals, vecs = np.linalg.eig(_combine(mats, kx, ky0))
+    y = vecs[:, int(np.argmax(vals.real))]
+    y = y / y[np.argmax(np.abs(y))]
+    ln_nu0 = math.log(abs(y[0]))
+
+    def rhs(t: float, z: np.ndarray) -> np.ndarray:
+        return _combine(mats, kx, ky0 - eps * kx * t) @ z
+
+    t, ln_scale, out = 0.0, 0.0, []
+    for tau in taus:
+        t_out = tau / eps**2
+        while t < t_out:
+            t_next = min(t + chunk, t_out)
+            sol = solve_ivp(rhs, (t, t_next), y, method="DOP853", rtol=rtol, atol=1e-300)
+            y = sol.y[:, -1]
+            big = np.max(np.abs(y))
+            y, ln_scale, t = y / big, ln_scale + math.log(big), t_next
+        out.append(math.log(abs(y[0])) + ln_scale - ln_nu0)
+    return out
+
+
+# --------------------------------------------------------------------------------------------------------------
+# Reference table: sheared_mode_table.json
+# --------------------------------------------------------------------------------------------------------------
+
+TABLE_PATH = Path(__file__).with_name("sheared_mode_table.json")
+TABLE_COMMAND = "nice .venv/bin/python -m tests.references.sheared_mode --workers 2"
+TABLE_THETA0 = 1.0
+TABLE_EPS = 0.01
+TABLE_NU0 = (0.20, 0.26)
+TABLE_Q = (("pi", "pi"), ("pi", "0"), ("pi", "-pi"), ("2 pi", "pi"), ("pi", "10 pi"))
+TABLE_TAUS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.7)
+REFERENCE_RUN = {"dps": 200, "rho": 12.0}
+CHECK_RUNS = ({"dps": 150, "rho": 8.0}, {"dps": 300, "rho": 16.0})
+LOW_PRECISION_RUNS = ({"dps": 30, "rho": 8.0}, {"dps": 100, "rho": 8.0})
+
+
+def q_value(label: str) -> float:
+    """'2 pi' -> 2 pi, '0' -> 0."""
+    parts = label.replace("pi", "").strip()
+    factor = 1.0 if parts in ("", "+") else -1.0 if parts == "-" else float(parts)
+    return factor * math.pi if "pi" in label else float(label)
+
+
+def _agreement_digits(a: Any, b: Any, cap: int = 30) -> int:
+    """Number of significant decimal digits on which a and b agree (capped)."""
+    if a == b:
+        return cap
+    return max(0, min(cap, int(math.floor(-float(mpmath.log10(abs(a - b) / max(abs(a), abs(b))))))))
+
+
+def table_case(nu0: float, q_labels: tuple[str, str]) -> dict[str, Any]:
+    """One row of the table: reference run (with branch content), precision and step checks, low-precision runs."""
+    q_xi, q_zeta = q_value(q_labels[0]), q_value(q_labels[1])
+    args = (nu0, TABLE_THETA0, TABLE_EPS, q_xi, q_zeta)
+    dps, rho = REFERENCE_RUN["dps"], REFERENCE_RUN["rho"]
+    _, wdps = _precision(int(dps), rho)
+    mats = {name: mpmath.matrix(val) for name, val in coefficients_mp(nu0, TABLE_THETA0, TABLE_EPS, wdps).items()}
+    stats: dict[str, Any] = {}
+    clock = time.perf_counter()
+    values, content = [], []
+    with mpmath.workdps(wdps):
+        kx = mpmath.mpf(TABLE_EPS) * mpmath.mpf(q_xi)
+        ln0 = None
+        traj = _trajectory(*args, [0.0, *TABLE_TAUS], "least-stable", int(dps), rho, stats)
+        for tau, (_, ky, y, ln_scale) in zip([0.0, *TABLE_TAUS], traj, strict=True):
+            ln_nu = mpmath.log(abs(y[0])) + ln_scale
+            if ln0 is None:
+                ln0 = ln_nu
+                continue
+            values.append(ln_nu - ln0)
+            content.append({"tau": tau, **_decompose(mats, kx, ky, y)})
+    runs = [
+        {
+            **REFERENCE_RUN,
+            "seconds": round(time.perf_counter() - clock, 1),
+            "steps": stats["steps"],
+            "taylor_terms": stats["terms"],
+            "bits": stats["bits"],
+        }
+    ]
+    lam0 = stats["eigenvalue"]
+    digits = [30] * len(values)
+    low: dict[str, Any] = {}
+    for run in (*CHECK_RUNS, *LOW_PRECISION_RUNS):
+        st: dict[str, Any] = {}
+        clock = time.perf_counter()
+        other = ln_ratio_mp(*args, TABLE_TAUS, dps=int(run["dps"]), rho=run["rho"], stats=st)
+        agree = [_agreement_digits(a, b) for a, b in zip(values, other, strict=True)]
+        runs.append(
+            {
+                **run,
+                "seconds": round(time.perf_counter() - clock, 1),
+                "steps": st["steps"],
+                "taylor_terms": st["terms"],
+                "bits": st["bits"],
+                "agreement_digits": agree,
+            }
+        )
+        if run in CHECK_RUNS:
+            digits = [min(d, a) for d, a in zip(digits, agree, strict=True)]
+        else:
+            low[f"dps{run['dps']}"] = [float(v) for v in other]
+    clock = time.perf_counter()
+    low["double_dop853"] = ln_ratio_double(*args, TABLE_TAUS)
+    runs.append({"double_dop853": True, "rtol": 1e-13, "seconds": round(time.perf_counter() - clock, 1)})
+    return {
+        "nu0": nu0,
+        "q_xi": q_labels[0],
+        "q_zeta": q_labels[1],
+        "q_xi_value": q_xi,
+        "q_zeta_value": q_zeta,
+        "start_eigenvalue": [float(lam0.real), float(lam0.imag)],
+        "tau": list(TABLE_TAUS),
+        "ln_ratio": [float(v) for v in values],
+        "ln_ratio_25_digits": [mpmath.nstr(v, 25) for v in values],
+        "converged_digits": digits,
+        "insufficient_precision": low,
+        "branch_content": content,
+        "runs": runs,
+    }
+
+
+def write_table(path: Path = TABLE_PATH, workers: int = 1) -> dict[str, Any]:
+    """Compute every case of the table (in `workers` processes) and write the JSON file."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    jobs = [(nu0, q) for nu0 in TABLE_NU0 for q in TABLE_Q]
+    clock = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        cases = list(pool.map(table_case, *zip(*jobs, strict=True)))
+    table = {
+        "description": "ln(|nu_hat(t)| / |nu_hat(0)|) of one sheared-frame Fourier mode of the linearised "
+        "hydrodynamics (Eqs. (1)-(7), Table 1) about phi_0 = (nu0, eps y, 0, theta0), started on the least "
+        "stable eigenvector of L(k(0)), k(t) = eps (q_xi, q_zeta - eps t q_xi), t = tau / eps^2.",
+        "regenerate": TABLE_COMMAND + "  (from the project root)",
+        "generator": "tests/references/sheared_mode.py (write_table)",
+        "units": "mass m, length d, time 2d/U; eps = 2d/L; tau = eps^2 t; k = eps q",
+        "method": "analytic L(k) (mpmath); Taylor series in t exact for L quadratic in t, summed to round-off, "
+        "steps with ||h L||_inf <= rho; fixed-point big-integer arithmetic with resolution 10^-dps (plus guard "
+        "bits) relative to the solution, renormalised by powers of two every step.",
+        "converged_digits": "significant digits on which the reference run agrees with both check runs "
+        "(other dps, other rho), capped at 30; the float ln_ratio carries at most ~16 of them",
+        "theta0": TABLE_THETA0,
+        "eps": TABLE_EPS,
+        "restitution": {str(nu0): mpmath.nstr(restitution(nu0, TABLE_THETA0, TABLE_EPS), 20) for nu0 in TABLE_NU0},
+        "reference_run": REFERENCE_RUN,
+        "check_runs": list(CHECK_RUNS),
+        "insufficient_precision_runs": [*LOW_PRECISION_RUNS, "double precision scipy DOP853, rtol 1e-13"],
+        "total_seconds": round(time.perf_counter() - clock, 1),
+        "workers": workers,
+        "cases": cases,
+    }
+    path.write_text(json.dumps(table, indent=1) + "\n")
+    return table
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Command line: regenerate the reference table."""
+    parser = argparse.ArgumentParser(description="Regenerate " + TABLE_PATH.name)
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--out", type=Path, default=TABLE_PATH)
+    ns = parser.parse_args(argv)
+    write_table(ns.out, ns.workers)
+
+
+if __name__ == "__main__":
+    main()
