@@ -45,9 +45,29 @@ def sci(x: float, _pos: object = None) -> str:
     return f"${m:.2g}\\times10^{{{e}}}$"
 
 
+def _m(x: float) -> str:
+    """A number inside mathtext: 4 significant digits, powers of ten as x 10^n."""
+    e = math.floor(math.log10(abs(x))) if x else 0
+    return f"{x:.4g}" if -3 <= e <= 3 else f"{x / 10**e:.4g}\\times10^{{{e}}}"
+
+
 def amplitude_symbol(summary: dict) -> str:
     """The paper's symbol: |A-bar_1| for Eq. (16), |A-check| for Eq. (17)."""
-    return r"|\bar A_1|" if summary["scene"]["model"] == "cubic" else r"|\check A|"
+    # mathtext draws \check beside its base, so the caron comes as the precomposed letter
+    return r"|\bar{A}_1|" if summary["scene"]["model"] == "cubic" else "|\\mathit{\u01cd}|"
+
+
+def decade(peak: float) -> int:
+    """The power of ten a quantity of this size is shown in (0 when it reads well as it is)."""
+    if not (peak > 0 and math.isfinite(peak)):
+        return 0
+    e = math.floor(math.log10(peak))
+    return 0 if -2 <= e <= 2 else e
+
+
+def scaled_label(label: str, e: int) -> str:
+    """`label` with its unit of 10^e when e != 0, e.g. '$|A|$ ($10^{-19}$)'."""
+    return label if e == 0 else f"{label} ($\\times 10^{{{e}}}$)"
 
 
 def _title(summary: dict, what: str) -> str:
@@ -57,9 +77,9 @@ def _title(summary: dict, what: str) -> str:
     t = f"{sc['name']}: {what}\nEq. {sc['equation']}, $\\nu_0 = {sc['nu0']:g}$, {grid}, "
     t += f"{summary['method']['name']} method, $d\\tau = {sc['time']['dtau']:g}$"
     c = summary["coefficients"]
-    t += f"\n$\\sigma_c = {c['sigma_c']:.4g}$, $\\bar D = {c['D']:.4g}$, $\\bar\\beta = {c['beta_bar']:.4g}$"
+    t += f"\n$\\sigma_c = {_m(c['sigma_c'])}$, $\\bar D = {_m(c['D'])}$, $\\bar\\beta = {_m(c['beta_bar'])}$"
     if sc["model"] == "quintic":
-        t += f", $\\bar\\gamma = {c['gamma_bar']:.4g}$"
+        t += f", $\\bar\\gamma = {_m(c['gamma_bar'])}$"
     ov = summary.get("overrides") or {}
     if ov:
         t += "\noverrides: " + ", ".join(f"{k}={v}" for k, v in sorted(ov.items()))
@@ -102,13 +122,14 @@ def _maps(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path
     ext = s["scene"]["grid"]["extent"] / 2
     for ax, d, e in zip(axes[0], data, entries, strict=True):
         A = np.abs(d["A"])
-        im = ax.imshow(A.T, origin="lower", extent=[-ext, ext, -ext, ext], cmap="viridis",
+        k = decade(float(A.max()))
+        im = ax.imshow(A.T / 10.0**k, origin="lower", extent=[-ext, ext, -ext, ext], cmap="viridis",
                        aspect="auto" if A.shape[0] == 1 else "equal")  # fmt: skip
         ax.set_xlabel(r"$\xi$")
         ax.set_ylabel(r"$\zeta$")
         ax.set_title(f"$\\tau = {e['tau']:.4g}$")
-        cb = fig.colorbar(im, ax=ax, shrink=0.8, format=ticker.FuncFormatter(sci))
-        cb.set_label(f"${sym}$")
+        cb = fig.colorbar(im, ax=ax, shrink=0.8, format=ticker.ScalarFormatter(useOffset=False))
+        cb.set_label(scaled_label(f"${sym}$", k))
     fig.suptitle(_title(s, f"${sym}(\\xi, \\zeta)$"), fontsize=TITLE_PT)
     return _save(fig, run_dir / "fig_maps.png")
 
@@ -118,16 +139,18 @@ def _profiles(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> 
     fig, ax = plt.subplots(figsize=(7.2, 5.6), layout="constrained")
     curves = [_profile(d["A"]) for d in data]
     peaks = [float(p.max()) for p in curves if p.size]
-    if peaks and min(peaks) > 0 and max(peaks) / min(peaks) > 100:
+    log = bool(peaks and min(peaks) > 0 and max(peaks) / min(peaks) > 100)
+    k = 0 if log else decade(max(peaks, default=0.0))
+    if log:
         ax.set_yscale("log")
     else:
-        ax.yaxis.set_major_formatter(ticker.FuncFormatter(sci))
+        ax.yaxis.set_major_formatter(ticker.ScalarFormatter(useOffset=False))
     for i, (d, e, prof) in enumerate(zip(data, entries, curves, strict=True)):
-        ax.plot(d["zeta"], prof, marker=MARKERS[i % len(MARKERS)], mfc="none", ms=4, lw=0.8,
+        ax.plot(d["zeta"], prof / 10.0**k, marker=MARKERS[i % len(MARKERS)], mfc="none", ms=4, lw=0.8,
                 label=f"$\\tau = {e['tau']:.4g}$")  # fmt: skip
     ax.set_xlabel(r"$\zeta$")
-    ax.set_ylabel(f"$\\langle {sym} \\rangle_\\xi$")
-    ax.legend()
+    ax.set_ylabel(scaled_label(f"$\\langle {sym} \\rangle_\\xi$", k))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9)
     ax.set_title(_title(s, f"$\\xi$-averaged ${sym}$"))
     return _save(fig, run_dir / "fig_profiles.png")
 
@@ -141,10 +164,11 @@ def _final(s: dict, run_dir: Path) -> Path:
     what = {"finished-steady": "steady amplitude", "decayed": f"decayed to $A = 0$ (max ${sym}$ = {sci(prof.max())})",
             "tau-end": "final amplitude at the $\\tau$ cap (not steady)"}.get(status, f"final amplitude ({status})")
     fig, ax = plt.subplots(figsize=(7.2, 5.6), layout="constrained")
-    ax.plot(d["zeta"], prof, "o-", ms=3, lw=0.8, label=f"$\\tau = {d['tau']:.4g}$ ({status})")
-    ax.yaxis.set_major_formatter(ticker.FuncFormatter(sci))
+    k = decade(float(prof.max()))
+    ax.plot(d["zeta"], prof / 10.0**k, "o-", ms=3, lw=0.8, label=f"$\\tau = {d['tau']:.4g}$ ({status})")
+    ax.yaxis.set_major_formatter(ticker.ScalarFormatter(useOffset=False))
     ax.set_xlabel(r"$\zeta$")
-    ax.set_ylabel(f"$\\langle {sym} \\rangle_\\xi$")
+    ax.set_ylabel(scaled_label(f"$\\langle {sym} \\rangle_\\xi$", k))
     ax.legend()
     ax.set_title(_title(s, what))
     return _save(fig, run_dir / "fig_final.png")
