@@ -20,6 +20,7 @@ run: setup
 	$(BIN)/shearband linear-survey
 	$(BIN)/shearband run scenes/paper-supercritical.toml --out runs/paper-supercritical --overwrite
 	$(BIN)/shearband run scenes/paper-subcritical.toml --out runs/paper-subcritical --overwrite
+	$(BIN)/shearband run scenes/longbox-supercritical.toml --out runs/longbox-supercritical --overwrite
 	@echo "Figures and summaries: runs/*/ (derivation: generated/derivation.md)"
 
 test: setup
@@ -32,8 +33,14 @@ derive: setup
 
 studies: setup
 	$(BIN)/python -m shearband.studies.direct_check
+	$(BIN)/python -m shearband.studies.closure_check
 	$(BIN)/python -m shearband.studies.dns2d
 	$(BIN)/python -m shearband.studies.dns2d_tdgl
+	for f in bifurcation-nu040 bifurcation-nu045 bifurcation-nu050 bifurcation-resolution bifurcation-crosscheck \
+	    bifurcation-crosscheck-etdrk4 hysteresis-nu037-threshold hysteresis-nu037-landing; do \
+	    $(BIN)/shearband sweep sweeps/$$f.toml || exit 1; done
+	$(BIN)/python -m shearband.studies.bifurcation_figures all
+	$(BIN)/python -m shearband.studies.timeseries
 
 bench: setup
 	$(BIN)/python -c 'import pde' 2>/dev/null || $(BIN)/python -m pip install -q -e '.[test,bench]'

@@ -243,6 +243,45 @@ COMMANDS: dict[str, Command] = {
 }
 
 
+# --- studies of the saturated bands (studies/bifurcation.py, studies/hysteresis.py) --------------------------
+_BOX = {"nu0": "float", "L_over_Lc": "float", "N": "int", "theta0": "float", "eps": "float"}
+STUDY_PARAMS: dict[str, dict[str, Kind]] = {
+    "steady": {**_BOX, "step": "float"},
+    "saturation": {**_BOX, "start": "str", "amplitude": "float", "integrator": "str", "t_end": "float",
+                   "tol": "float", "dt": "float", "output_every": "float", "settle": "float"},  # fmt: skip
+    "threshold": {**_BOX, "bisections": "int", "decide": "float", "tol": "float"},
+    "landing": {**_BOX, "amplitude": "float", "integrator": "str", "dt": "float", "t_end": "float", "tol": "float",
+                "settle": "float"},  # fmt: skip
+}
+_STUDY = {"steady": ("bifurcation", "steady_point"), "saturation": ("bifurcation", "saturation"),
+          "threshold": ("hysteresis", "threshold_point"), "landing": ("hysteresis", "landing")}  # fmt: skip
+
+
+def _study_task(name: str) -> Callable[[dict], dict]:
+    module, function = _STUDY[name]
+
+    def run(params: dict) -> dict:
+        import importlib
+
+        return getattr(importlib.import_module(f"shearband.studies.{module}"), function)(params)
+
+    return run
+
+
+COMMANDS.update({
+    name: Command(
+        name=name,
+        run=_study_task(name),
+        params=lambda name=name: dict(STUDY_PARAMS[name]),
+        required=("nu0", "L_over_Lc"),
+        modules=(f"shearband.studies.{_STUDY[name][0]}",),
+        plot_y={"steady": ("dns_amplitude", "A_cubic_L", "A_quintic_L"), "saturation": ("A_final",),
+                "threshold": ("threshold", "newton_lower"), "landing": ("A_final",)}[name],  # fmt: skip
+    )
+    for name in STUDY_PARAMS
+})
+
+
 def get(name: str) -> Command:
     """The command called name (KeyError if none)."""
     return COMMANDS[name]
