@@ -2,7 +2,8 @@
 
 fig_maps.png       |A(xi, zeta)| at up to MAX_MAPS times (the paper's Fig. 1): figures.times if the scene
                    lists them, else where max|A| reached 10 %, 50 %, 90 % of the saturated amplitude and the
-                   final field (a growing run), else the requested snapshots (a decaying run)
+                   final field (a growing run), else the requested snapshots (a decaying run); a 1D run
+                   shows |A|(zeta, tau) over its snapshots instead
 fig_profiles.png   the xi-average of |A| against zeta at those times (Fig. 2)
 fig_final.png      the final xi-averaged |A| against zeta, titled steady only for finished-steady (Fig. 3)
 fig_amplitude.png  max|A| and mean|A| against tau, log scale
@@ -115,7 +116,27 @@ def _save(fig: plt.Figure, path: Path) -> Path:
     return path
 
 
+def _space_time(s: dict, run_dir: Path) -> Path:
+    """A 1D run: |A|(zeta, tau) over every snapshot, one panel."""
+    sym = amplitude_symbol(s)
+    snaps = sorted(s["snapshots"], key=lambda e: e["tau"])
+    data = [read_snapshot(run_dir, e) for e in snaps]
+    taus = np.array([e["tau"] for e in snaps])
+    field = np.array([np.abs(d["A"][0]) for d in data]).T
+    k = decade(float(field.max()))
+    fig, ax = plt.subplots(figsize=(8.0, 4.8), layout="constrained")
+    im = ax.pcolormesh(taus, data[0]["zeta"], field / 10.0**k, shading="nearest", cmap="viridis")
+    ax.set_xlabel(r"$\tau$")
+    ax.set_ylabel(r"$\zeta$")
+    cb = fig.colorbar(im, ax=ax, format=ticker.ScalarFormatter(useOffset=False))
+    cb.set_label(scaled_label(f"${sym}$", k))
+    ax.set_title(_title(s, f"${sym}(\\zeta, \\tau)$ at the {len(snaps)} snapshots"))
+    return _save(fig, run_dir / "fig_maps.png")
+
+
 def _maps(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path:
+    if s["scene"]["dim"] == 1:
+        return _space_time(s, run_dir)
     sym = amplitude_symbol(s)
     k = len(data)
     fig, axes = plt.subplots(1, k, figsize=(4.5 * k + 0.6, 4.9), squeeze=False, layout="constrained")

@@ -118,12 +118,17 @@ def paper_notes(scene: Scene, res: Resolution) -> list[str]:
     """Plain-language remarks: the derived coefficients against the paper's claims, overrides, forced runs."""
     c = res.coefficients
     notes = []
+    paper_box = scene.L is None or abs(scene.eps * scene.L - 2.0) <= 1e-12
     if c.sigma_c < 0:
-        notes.append(
-            f"sigma_c = {c.sigma_c:.6g} < 0 at nu0 = {scene.nu0:g}: the homogeneous state is linearly stable in"
-            " this model, so small initial data decay; the paper states the homogeneous shear state is unstable"
-            " there and shows a band growing (its Figs. 1-3)."
-        )
+        note = (f"sigma_c = {c.sigma_c:.6g} < 0 at nu0 = {scene.nu0:g}: the homogeneous state is linearly stable"
+                " in this model, so small initial data decay")  # fmt: skip
+        threshold = c.threshold_amplitude()
+        if threshold is not None and scene.initial.kind == "uniform" and scene.initial.amplitude > threshold:
+            note += (f"; these data lie above the unstable uniform branch |A| = {threshold:.6g} and can reach the"
+                     " finite-amplitude band (subcritical)")  # fmt: skip
+        if paper_box and 0.2 <= scene.nu0 <= 0.275:
+            note += "; the paper states the homogeneous shear state is unstable there and shows a band growing"
+        notes.append(note + ".")
     else:
         notes.append(f"sigma_c = {c.sigma_c:.6g} > 0: the homogeneous state is linearly unstable (bands can grow).")
     derived = c.sources.get("beta_bar", "").startswith("generated/")
