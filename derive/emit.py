@@ -69,7 +69,8 @@ HYBRID_INPUTS = (*COEFFICIENT_INPUTS, "hybrid.py")
 """... generated/hybrid.json."""
 REPORT_INPUTS = (*HYBRID_INPUTS, "report.py", "closure.py", "generated/regimes.json",
                  "studies/results/direct_check.json", "studies/results/closure_check.json",
-                 "studies/results/dns2d.json", "studies/results/dns2d_tdgl.json")
+                 "studies/results/dns2d.json", "studies/results/dns2d_tdgl.json", "studies/results/bifurcation.json",
+                 "studies/results/hysteresis.json", "studies/results/timeseries.json")
 """... generated/derivation.md and coefficients.svg (the studies' committed results are data it reads)."""
 
 

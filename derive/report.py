@@ -292,6 +292,62 @@ def _dns2d_section() -> list[str]:
     return lines
 
 
+def _longbox_section() -> list[str]:
+    bif, hys, ts = (_load(STUDIES / f"{n}.json") for n in ("bifurcation", "hysteresis", "timeseries"))
+    if bif is None:
+        return []
+    lines = [
+        "\n## 11. Saturated bands in long boxes: the TDGL against the full 1D hydrodynamics\n",
+        "Above the long-wave onset a box taller than $L_c$ is unstable. The exact steady bands of the full "
+        "discrete 1D equations (Newton, `hydro/steady.py`, cross-checked by time integration) against the TDGL of "
+        "the box's critical harmonic, cubic $|A| = \\sqrt{-\\sigma/c_3}$ and quintic, with $c_3, c_5$ of the box "
+        "(`studies/bifurcation.py`, `sweeps/bifurcation-*.toml`; amplitudes are density Fourier coefficients):\n",
+        "![bifurcation](../studies/results/bifurcation.png)\n",
+        "Relative error of the TDGL's saturated amplitude ~ (L/L_c - 1)^p, exponent p fitted (the coefficients at "
+        "the simulation's own eps, and as the scenes take them, eps -> 0 limits of the box's own harmonic; below "
+        "L/L_c - 1 ~ 0.02 the O(eps^2) shift of the onset dominates the latter, exponent about -0.9):\n",
+        "| nu0 | L_c (d) | c3 at L_c | p cubic (eps of the DNS) | p quintic (eps of the DNS) |"
+        " p cubic, eps -> 0 (L/L_c - 1 >= 0.05) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for nu, d in sorted(bif["densities"].items()):
+        ex = d.get("error_exponents", {})
+        p = [ex.get(k, {}).get("exponent") for k in ("cubic_fe_projected", "quintic_fe_projected", "cubic_L")]
+        lines.append(f"| {nu} | {d['critical']['L_c']:.6g} | {d['critical']['c3']:.4g} | "
+                     + " | ".join(_g(x, ".3g") for x in p) + " |")
+    c3 = bif.get("c3_check", {})
+    if c3:
+        lines.append(
+            f"\nIndependent check of $c_3$ without the expansion (nu0 = {c3['nu0']}): the exact steady states near "
+            f"onset fitted as $-\\sigma(L) = c_3 |A|^2 + c_5 |A|^4 + \\dots$ give $c_3$ = {c3['c3_fit']:.10g} against "
+            f"the expansion's {c3['c3_expansion_finite_eps']:.10g} at the same eps (relative "
+            f"{c3['rel_error_finite_eps']:.1e}).\n"
+        )
+    if hys is not None:
+        lines += [
+            f"Subcritical hysteresis at nu0 = {hys['nu0']} (c3 > 0, c5 < 0; `studies/hysteresis.py`): the exact fold "
+            f"is at L/L_c = {hys['exact_fold']['L_over_Lc']:.5g}, the quintic TDGL's at "
+            f"{hys['tdgl_fold']['L_over_Lc']:.5g}.\n",
+            "| L/L_c | threshold (time integration, bisection) | exact unstable band | quintic threshold | "
+            "cubic sqrt(-sigma/c3) | exact upper band | quintic band |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for t in hys["thresholds"]:
+            if t.get("status") == "ok":
+                lines.append(f"| {t['L_over_Lc']} | {t['threshold']:.4g} | {t['newton_lower']:.4g} | "
+                             f"{t['quintic_threshold']:.4g} | {t['cubic_threshold']:.4g} | {t['newton_upper']:.4g} | "
+                             f"{t['quintic_band']:.4g} |")
+        lines.append("")
+    if ts is not None:
+        lines.append(
+            f"Time series (`studies/timeseries.py`, nu0 = {ts['nu0']}, L = {ts['L_over_Lc']} L_c, from |A| ="
+            f" {ts['A0']}):"
+            " the direct simulation grows through the linear regime to the exact band; the TDGL from the same "
+            "initial amplitude follows it.\n\n![time series](../studies/results/timeseries.png)\n"
+        )
+    return lines
+
+
 def report(generated: Path) -> str:
     """The Markdown text of generated/derivation.md."""
     doc = json.loads((generated / "coefficients.json").read_text())
@@ -403,6 +459,7 @@ def report(generated: Path) -> str:
         *_regimes_section(generated),
         *_closure_section(),
         *_dns2d_section(),
+        *_longbox_section(),
         "\n## 7. The paper's statements against the derivation\n",
         "| statement of the paper | paper | derived here |",
         "|---|---|---|",
@@ -423,6 +480,15 @@ def report(generated: Path) -> str:
         "valid reduction of Eqs. (1)-(3) in this box |",
         "| shear band at zeta = 0 | Figs. 2, 3 | the TDGL with derived coefficients has sigma_c < 0, so A decays "
         "to 0 from small data; see the solver's runs |",
+        "| three regimes in density: cubic below 0.245, quintic 0.245-0.275, neither above | Sec. Results | not in "
+        "the paper's box (section 8); in the critical box L_c: neither 0.335-0.351, quintic 0.351-0.395, cubic "
+        "above: the reverse order, at higher densities |",
+        "| steady amplitudes homogeneous in xi because D-bar_1, D-bar_2 vanish | Figs. 1, 3 | the shear destroys the "
+        "tilted modes within tau ~ 0.1 (linearised and direct 2D simulations, the adiabatic closure, sections 9-10); "
+        "a closure whose D-bar_1 vanishes (H1-H3) keeps the xi-structure instead |",
+        "| the TDGL reproduces the band | conclusion | in long boxes above L_c the full 1D hydrodynamics forms bands "
+        "that the cubic TDGL matches to O(L/L_c - 1) and the quintic to about its square (section 11); in 2D the "
+        "band stays homogeneous in x with the 1D amplitude (section 10) |",
     ]
     return "\n".join(out) + "\n"
 
