@@ -37,6 +37,7 @@ import time
 
 import numpy as np
 
+from shearband.rundir.files import json_safe as _plain
 from shearband.solver import spectral
 from shearband.solver.coefficients import Coefficients
 from shearband.solver.initial import initial_field
@@ -726,16 +727,6 @@ def report_lines(mm: dict | None) -> list[str]:
 
 def _f(x, fmt: str = ".2f") -> str:
     return "-" if x is None else format(x, fmt)
-
-
-def _plain(x):
-    if isinstance(x, dict):
-        return {str(k): _plain(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_plain(v) for v in x]
-    if isinstance(x, np.generic):
-        return x.item()
-    return x
 
 
 __all__ = ["work_precision", "switch_study", "scene_case", "shortened_scene", "method_model", "fit_model",

@@ -10,7 +10,6 @@ report in bench/report.py.
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
 import time
@@ -18,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shearband.rundir.files import json_safe as _clean
 from shearband.solver import kernels
 
 from . import accuracy, dns, report
@@ -97,18 +97,6 @@ def machine_info() -> dict:
         "numpy": np.__version__,
         "python": sys.version.split()[0],
     }
-
-
-def _clean(x):
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return str(x)
-    return x
 
 
 def cli(args) -> None:

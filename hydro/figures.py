@@ -8,34 +8,18 @@ fig_xvariance.png  the x-variance <(nu - <nu>_x)^2>_x (mean and max over y) agai
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib import ticker
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import ticker  # noqa: E402
+from shearband.rundir.figstyle import TITLE_PT, plt, sci
+from shearband.rundir.figstyle import save as _save
 
-from shearband.rundir import atomic  # noqa: E402
-
-from .output import read_series, read_snapshot, read_summary  # noqa: E402
+from .output import read_series, read_snapshot, read_summary
 
 MAX_MAPS = 4
 MARKERS = ("s", "o", "^", "D", "v", "P")
-TITLE_PT = 11
-plt.rcParams.update({"font.size": 10, "axes.titlesize": TITLE_PT, "axes.labelsize": 11})
-
-
-def sci(x: float, _pos: object = None) -> str:
-    """x in mathtext, 2 significant digits in scientific notation outside [1e-2, 1e3): $3.1\\times10^{-5}$."""
-    if x == 0 or not math.isfinite(x):
-        return "$0$" if x == 0 else f"${x}$"
-    e = math.floor(math.log10(abs(x)))
-    if -2 <= e <= 2:
-        return f"${x:.3g}$"
-    return f"${x / 10**e:.2g}\\times10^{{{e}}}$"
 
 
 def title(summary: dict, what: str) -> str:
@@ -65,13 +49,6 @@ def map_entries(summary: dict) -> list[dict]:
         idx = np.unique(np.linspace(0, len(chosen) - 1, MAX_MAPS).round().astype(int))
         chosen = [chosen[i] for i in idx]
     return sorted(chosen, key=lambda e: e["tau"])
-
-
-def _save(fig: plt.Figure, path: Path) -> Path:
-    with atomic.replacing(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
-    return path
 
 
 def maps(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path:

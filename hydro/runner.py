@@ -31,7 +31,6 @@ Files (every one written whole: temporary name, then rename):
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import hashlib
 import json
@@ -49,6 +48,7 @@ import numpy as np
 from shearband.rundir import interrupts, provenance
 from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
 from shearband.rundir.errors import BlowUp, ParameterError
+from shearband.rundir.files import mark_failed, write_failure
 from shearband.rundir.progress import Progress
 
 from .hydro2d import ETDRK4, FIELDS, Hydro2D, run
@@ -381,24 +381,13 @@ def run_scene(
             raise
         except OSError as exc:
             r.progress.close()
-            _fail(r, exc)
+            mark_failed(r.summary, r.write_summary, exc)
             raise
     if log:
         log(f"{scene.name}: {status} at tau = {r.tau:.6g} (t = {r.it.t:.6g}) after {r.it.steps} steps"
             f" ({r.wall:.2f} s of stepping); outputs in {rd.path}")  # fmt: skip
     return summary
 
-
-def write_failure(exc: OSError) -> str:
-    return f"{exc.strerror or exc}" + (f" ({exc.filename})" if exc.filename else "")
-
-
-def _fail(r: DnsRun, exc: OSError) -> None:
-    if not r.summary:
-        return
-    r.summary.update({"status": "failed", "failure": write_failure(exc), "finished": provenance.now()})
-    with contextlib.suppress(OSError):
-        r.write_summary()
 
 
 # --- command line -----------------------------------------------------------------------------------------

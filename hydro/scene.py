@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shearband.rundir import schema
 from shearband.rundir.directory import RunDirectoryError, check_name
 from shearband.rundir.errors import ParameterError
 
@@ -338,31 +339,11 @@ def initial_state(scene: DnsScene, model: Hydro2D) -> tuple[np.ndarray, dict]:
 
 # --- files ------------------------------------------------------------------------------------------------
 def _check_document(doc: Mapping) -> dict:
-    doc = {k: dict(v) if isinstance(v, Mapping) else v for k, v in doc.items()}
-    for table, body in doc.items():
-        if table not in _KEYS:
-            raise DnsSceneError(f"unknown table [{table}] (known: {', '.join(_KEYS)})")
-        if not isinstance(body, dict):
-            raise DnsSceneError(f"[{table}] must be a table")
-        for key, value in body.items():
-            if key not in _KEYS[table]:
-                raise DnsSceneError(f"unknown key {table}.{key} (known in [{table}]: {', '.join(_KEYS[table])})")
-            types = _KEYS[table][key]
-            if isinstance(value, bool) or not isinstance(value, types):
-                want = " or ".join(t.__name__ for t in types)
-                raise DnsSceneError(f"{table}.{key} = {value!r} has the wrong type: want {want}")
-    for table, keys in _REQUIRED.items():
-        for key in keys:
-            if key not in doc.get(table, {}):
-                raise DnsSceneError(f"missing {table}.{key}")
-    return doc
+    return schema.check_tables(doc, _KEYS, _REQUIRED, DnsSceneError)
 
 
 def _times(values: list, key: str) -> tuple[float, ...]:
-    for x in values:
-        if isinstance(x, bool) or not isinstance(x, int | float):
-            raise DnsSceneError(f"{key} must be numbers, got {x!r}")
-    return tuple(float(x) for x in values)
+    return schema.numbers(values, key, DnsSceneError)
 
 
 def _opt(d: Mapping, k: str) -> float | None:
@@ -423,39 +404,9 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
     return scene.validate()
 
 
-def _parse_value(key: str, text: str) -> object:
-    if key in _INTEGER_KEYS:
-        try:
-            return int(text)
-        except ValueError:
-            raise DnsSceneError(f"--set {key}: want an integer, got {text!r}") from None
-    if key in _TEXT_KEYS:
-        return text
-    if key == "time.snapshots":
-        try:
-            return [float(x) for x in text.split(",") if x.strip()]
-        except ValueError:
-            raise DnsSceneError(f"--set {key}: want comma-separated numbers, got {text!r}") from None
-    try:
-        value = float(text)
-    except ValueError:
-        raise DnsSceneError(f"--set {key}: want a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise DnsSceneError(f"--set {key}: want a finite number, got {text!r}")
-    return value
-
-
 def parse_sets(sets: Sequence[str]) -> dict[str, object]:
     """--set KEY=VALUE pairs -> {key: typed value}; only the SETTABLE keys."""
-    out: dict[str, object] = {}
-    for item in sets:
-        if "=" not in item:
-            raise DnsSceneError(f"--set wants KEY=VALUE, got {item!r}")
-        key, text = (x.strip() for x in item.split("=", 1))
-        if key not in SETTABLE:
-            raise DnsSceneError(f"--set {key}: not a settable key (settable: {', '.join(SETTABLE)})")
-        out[key] = _parse_value(key, text)
-    return out
+    return schema.parse_sets(sets, SETTABLE, DnsSceneError, integers=_INTEGER_KEYS, texts=_TEXT_KEYS)
 
 
 def load(path: str | Path, sets: Sequence[str] = ()) -> DnsScene:

@@ -14,61 +14,26 @@ for nu0 = 0.20 and 0.26. Titles name the scene, the equation, nu0, the grid and 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib import ticker
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import ticker  # noqa: E402
+from shearband.rundir.figstyle import TITLE_PT, decade, plt, scaled_label, sci
+from shearband.rundir.figstyle import number as _m
+from shearband.rundir.figstyle import save as _save
 
-from shearband.rundir import atomic  # noqa: E402
-
-from .output import SERIES, read_series, read_snapshot, read_summary  # noqa: E402
+from .output import SERIES, read_series, read_snapshot, read_summary
 
 MAX_MAPS = 4
 MARKERS = ("s", "o", "^", "D", "v", "P")
-TITLE_PT = 11
-plt.rcParams.update({"font.size": 10, "axes.titlesize": TITLE_PT, "axes.labelsize": 11})
-
-
-def sci(x: float, _pos: object = None) -> str:
-    """x in mathtext scientific notation, 2 significant digits: $3.1\\times10^{-19}$, $0$, $2.5$."""
-    if x == 0 or not math.isfinite(x):
-        return "$0$" if x == 0 else f"${x}$"
-    e = math.floor(math.log10(abs(x)))
-    if -2 <= e <= 2:
-        return f"${x:.3g}$"
-    m = x / 10**e
-    return f"${m:.2g}\\times10^{{{e}}}$"
-
-
-def _m(x: float) -> str:
-    """A number inside mathtext: 4 significant digits, powers of ten as x 10^n."""
-    e = math.floor(math.log10(abs(x))) if x else 0
-    return f"{x:.4g}" if -3 <= e <= 3 else f"{x / 10**e:.4g}\\times10^{{{e}}}"
 
 
 def amplitude_symbol(summary: dict) -> str:
     """The paper's symbol: |A-bar_1| for Eq. (16), |A-check| for Eq. (17)."""
     # mathtext draws \check beside its base, so the caron comes as the precomposed letter
     return r"|\bar{A}_1|" if summary["scene"]["model"] == "cubic" else "|\\mathit{\u01cd}|"
-
-
-def decade(peak: float) -> int:
-    """The power of ten a quantity of this size is shown in (0 when it reads well as it is)."""
-    if not (peak > 0 and math.isfinite(peak)):
-        return 0
-    e = math.floor(math.log10(peak))
-    return 0 if -2 <= e <= 2 else e
-
-
-def scaled_label(label: str, e: int) -> str:
-    """`label` with its unit of 10^e when e != 0, e.g. '$|A|$ ($10^{-19}$)'."""
-    return label if e == 0 else f"{label} ($\\times 10^{{{e}}}$)"
 
 
 def _title(summary: dict, what: str) -> str:
@@ -107,13 +72,6 @@ def map_entries(summary: dict) -> list[dict]:
         idx = np.unique(np.linspace(0, len(chosen) - 1, MAX_MAPS).round().astype(int))
         chosen = [chosen[i] for i in idx]
     return sorted(chosen, key=lambda e: e["tau"])
-
-
-def _save(fig: plt.Figure, path: Path) -> Path:
-    with atomic.replacing(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    plt.close(fig)
-    return path
 
 
 def _space_time(s: dict, run_dir: Path) -> Path:

@@ -16,15 +16,14 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from shearband.rundir import atomic
+from shearband.rundir import files
 from shearband.rundir.directory import MARKER
 
 FORMAT = "shearband-run/2"
@@ -33,48 +32,17 @@ CHECKPOINT = "checkpoint.h5"
 SERIES = "series.h5"
 
 
-def clean(x):
-    """JSON-safe: numpy scalars to Python, floats that are not finite to strings."""
-    if isinstance(x, Mapping):
-        return {str(k): clean(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [clean(v) for v in x]
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float) and not np.isfinite(x):
-        return str(x)
-    return x
-
-
-def write_json(path: Path, data: Mapping) -> Path:
-    return atomic.write_text(path, json.dumps(clean(data), indent=1) + "\n")
-
-
-@contextlib.contextmanager
-def _h5_replacing(path: Path) -> Iterator[h5py.File]:
-    """An HDF5 file written under a temporary name and renamed; HDF5's own write errors become OSError."""
-    with atomic.replacing(Path(path)) as tmp:
-        try:
-            with h5py.File(tmp, "w") as f:
-                yield f
-        except RuntimeError as exc:  # h5py reports a failed flush on close as RuntimeError
-            raise OSError(f"cannot write {Path(path).name}: {exc}") from None
-
-
-def _attrs(target: h5py.HLObject, attrs: Mapping) -> None:
-    for k, v in attrs.items():
-        if v is None:
-            continue
-        target.attrs[k] = json.dumps(clean(v)) if isinstance(v, Mapping | list | tuple) else v
+clean = files.json_safe
+write_json = files.write_json
 
 
 def write_field(path: Path, A: np.ndarray, xi: np.ndarray, zeta: np.ndarray, attrs: Mapping) -> Path:
     """One snapshot: A, xi, zeta and the attributes (dicts and lists as JSON text)."""
-    with _h5_replacing(path) as f:
+    with files.h5_replacing(path) as f:
         f.create_dataset("A", data=np.asarray(A, dtype=np.complex128))
         f.create_dataset("xi", data=xi)
         f.create_dataset("zeta", data=zeta)
-        _attrs(f, {"format": FIELD_FORMAT, **attrs})
+        files.write_attrs(f, {"format": FIELD_FORMAT, **attrs})
     return Path(path)
 
 
@@ -102,7 +70,7 @@ def read_run(run_dir: Path) -> dict:
 
 def write_checkpoint(path: Path, arrays: Mapping[str, np.ndarray], state: Mapping) -> Path:
     """Arrays (the field A first, then the method's arrays) and the JSON state of the run loop."""
-    with _h5_replacing(path) as f:
+    with files.h5_replacing(path) as f:
         for k, v in arrays.items():
             f.create_dataset(k, data=v)
         f.attrs["format"] = "shearband-checkpoint/1"
@@ -116,7 +84,7 @@ def read_checkpoint(path: Path) -> tuple[dict[str, np.ndarray], dict]:
 
 
 def write_series(path: Path, series: Mapping[str, list[float]]) -> Path:
-    with _h5_replacing(path) as f:
+    with files.h5_replacing(path) as f:
         for k, v in series.items():
             f.create_dataset(k, data=np.asarray(v, dtype=float))
     return Path(path)

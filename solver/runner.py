@@ -44,6 +44,7 @@ import numpy as np
 from shearband.rundir import interrupts, provenance
 from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
 from shearband.rundir.errors import BlowUp
+from shearband.rundir.files import mark_failed, write_failure
 from shearband.rundir.progress import Progress
 
 from . import output, work_precision
@@ -525,28 +526,13 @@ def run_scene(
             raise
         except OSError as exc:
             run.progress.close()
-            _fail(run, exc)
+            mark_failed(run.summary, run.write_summary, exc)
             raise
     if log:
         log(f"{scene.name}: {status} at tau = {run.method.tau:.6g} after {run.method.steps} steps"
             f" ({run.wall:.2f} s of stepping); outputs in {rd.path}")  # fmt: skip
     return summary
 
-
-def write_failure(exc: OSError) -> str:
-    """One line: what failed to be written and why."""
-    return f"{exc.strerror or exc}" + (f" ({exc.filename})" if exc.filename else "")
-
-
-def _fail(run: Run, exc: OSError) -> None:
-    """Status failed with the one-line reason, if the summary can still be written."""
-    if not run.summary:
-        return
-    run.summary.update({"status": "failed", "failure": write_failure(exc), "finished": provenance.now()})
-    try:
-        run.write_summary()
-    except OSError:
-        pass
 
 
 def _point_latest(path: Path) -> None:

@@ -29,6 +29,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from shearband.rundir import schema
 from shearband.rundir.directory import RunDirectoryError, check_name
 
 MODELS = ("cubic", "quintic")
@@ -270,71 +271,18 @@ def _check(ok: bool, key: str, value: object, want: str) -> None:
         raise SceneError(f"{key} = {value!r} is out of range: want {want}")
 
 
-def _parse_value(key: str, text: str) -> object:
-    """Value of --set KEY=VALUE, typed as the scene file would type it."""
-    if key in _INTEGER_KEYS:
-        try:
-            return int(text)
-        except ValueError:
-            raise SceneError(f"--set {key}: want an integer, got {text!r}") from None
-    if key in _TEXT_KEYS:
-        return text
-    if key == "time.snapshots":  # comma-separated times, empty for none
-        try:
-            return [float(x) for x in text.split(",") if x.strip()]
-        except ValueError:
-            raise SceneError(f"--set {key}: want comma-separated numbers, got {text!r}") from None
-    if key in ("coefficients.D1", "coefficients.D2") and text == "derived":
-        return text
-    try:
-        value = float(text)
-    except ValueError:
-        extra = " or 'derived'" if key in ("coefficients.D1", "coefficients.D2") else ""
-        raise SceneError(f"--set {key}: want a number{extra}, got {text!r}") from None
-    if not math.isfinite(value):
-        raise SceneError(f"--set {key}: want a finite number, got {text!r}")
-    return value
-
-
 def parse_sets(sets: Sequence[str]) -> dict[str, object]:
     """--set KEY=VALUE pairs -> {key: typed value}; only the SETTABLE keys."""
-    out: dict[str, object] = {}
-    for item in sets:
-        if "=" not in item:
-            raise SceneError(f"--set wants KEY=VALUE, got {item!r}")
-        key, text = (s.strip() for s in item.split("=", 1))
-        if key not in SETTABLE:
-            raise SceneError(f"--set {key}: not a settable key (settable: {', '.join(SETTABLE)})")
-        out[key] = _parse_value(key, text)
-    return out
+    return schema.parse_sets(sets, SETTABLE, SceneError, integers=_INTEGER_KEYS, texts=_TEXT_KEYS,
+                             words=dict.fromkeys(("coefficients.D1", "coefficients.D2"), ("derived",)))
 
 
 def _check_document(doc: Mapping) -> dict:
-    doc = {k: dict(v) if isinstance(v, Mapping) else v for k, v in doc.items()}
-    for table, body in doc.items():
-        if table not in _KEYS:
-            raise SceneError(f"unknown table [{table}] (known: {', '.join(_KEYS)})")
-        if not isinstance(body, dict):
-            raise SceneError(f"[{table}] must be a table")
-        for key, value in body.items():
-            if key not in _KEYS[table]:
-                raise SceneError(f"unknown key {table}.{key} (known in [{table}]: {', '.join(_KEYS[table])})")
-            types = _KEYS[table][key]
-            if isinstance(value, bool) or not isinstance(value, types):
-                want = " or ".join(t.__name__ for t in types)
-                raise SceneError(f"{table}.{key} = {value!r} has the wrong type: want {want}")
-    for table, keys in _REQUIRED.items():
-        for key in keys:
-            if key not in doc.get(table, {}):
-                raise SceneError(f"missing {table}.{key}")
-    return doc
+    return schema.check_tables(doc, _KEYS, _REQUIRED, SceneError)
 
 
 def _times(values: list, key: str) -> tuple[float, ...]:
-    for x in values:
-        if isinstance(x, bool) or not isinstance(x, int | float):
-            raise SceneError(f"{key} must be numbers, got {x!r}")
-    return tuple(float(x) for x in values)
+    return schema.numbers(values, key, SceneError)
 
 
 def _box_height(ph: Mapping) -> float | None:

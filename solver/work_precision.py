@@ -56,6 +56,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shearband.rundir.files import json_safe as _plain
+
 from .coefficients import Coefficients
 from .methods import MIN_RATIO, TAU_RAMP, SpectralMethod, graded_steps
 from .scene import Scene, SceneError, with_overrides
@@ -135,16 +137,6 @@ def same_solution(a, b, rtol: float = SIGNATURE_RTOL) -> bool:
 def signature_key(sig: Mapping) -> str:
     """16 hex digits of the sha256 of the signature's canonical JSON."""
     return hashlib.sha256(json.dumps(_plain(sig), sort_keys=True).encode()).hexdigest()[:16]
-
-
-def _plain(x):
-    if isinstance(x, Mapping):
-        return {str(k): _plain(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_plain(v) for v in x]
-    if isinstance(x, np.generic):
-        return x.item()
-    return x
 
 
 # --- evaluating the model ---------------------------------------------------------------------------------

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shearband.rundir.files import json_safe as clean
+
 from . import artefact, sweep
 from . import bifurcation as bf
 from . import hysteresis as hy
@@ -336,18 +338,6 @@ def hysteresis_summary() -> dict[str, object]:
 INPUTS = ("studies/bifurcation_figures.py", "studies/bifurcation.py", "studies/hysteresis.py", "hydro/steady.py",
           "hydro/hydro1d.py", "hydro/transport.py", "solver/landau.py")  # fmt: skip
 """The files the results depend on (their stamp; the sweep tables carry their own code versions)."""
-
-
-def clean(x: object) -> object:
-    if isinstance(x, dict):
-        return {str(k): clean(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [clean(v) for v in x]
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float):
-        return float(f"{x:.10g}") if math.isfinite(x) else None
-    return x
 
 
 def main(argv: list[str] | None = None) -> None:

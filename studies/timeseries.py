@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from shearband.hydro.hydro1d import Hydro1DParams, simulate
+from shearband.rundir.files import json_safe as clean
 
 from . import artefact
 from . import bifurcation as bf
@@ -170,19 +171,6 @@ def figure(doc: dict, path: Path) -> Path:
 
 INPUTS = ("studies/timeseries.py", "studies/bifurcation.py", "hydro/steady.py", "hydro/hydro1d.py",
           "hydro/transport.py", "solver/landau.py", "scenes/longbox-supercritical.toml")  # fmt: skip
-
-
-def clean(x: object) -> object:
-    """JSON-ready: numpy scalars as Python numbers, floats to 10 digits, non-finite as None."""
-    if isinstance(x, dict):
-        return {str(k): clean(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [clean(v) for v in x]
-    if isinstance(x, np.generic):
-        x = x.item()
-    if isinstance(x, float):
-        return float(f"{x:.10g}") if math.isfinite(x) else None
-    return x
 
 
 def main() -> None:
