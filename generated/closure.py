@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.closure (run `make derive`).
-# Inputs: derive/closure.py derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 26ddb59ec699d1e5a11fda301ed35a4864004d63d53169895083a111d4e476e6
+# Inputs: derive/closure.py derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 eecbdfdbe5f893a85c43df863e75c0b9b672f00c5289e2cf3a0d359b67881d65
 # SymPy 1.14.0
 """The adiabatic closure of Eqs. (16)-(17), assumptions A1-A3 of derive/closure.py; units of tau."""
 

@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.hybrid (run `make derive`).
-# Inputs: derive/coefficients.py derive/emit.py derive/homogeneous.py derive/hybrid.py derive/hydrodynamics.py derive/linear.py derive/multiscale.py derive/numeric_model.py derive/transport.py, sha256 8bec4e24025709d2251a7bf14de068c931fec9e6ef755268152c8a8ef885d724
+# Inputs: derive/coefficients.py derive/emit.py derive/homogeneous.py derive/hybrid.py derive/hydrodynamics.py derive/linear.py derive/multiscale.py derive/numeric_model.py derive/transport.py, sha256 3fc8f9f65b6c4b6aed7055c6ef89d577187c211fdf80ec103fa45f638318b4bb
 # SymPy 1.14.0
 """D-bar_1(tau), D-bar_2(tau) of Eq. (16) under assumptions H1-H3 (derive/hybrid.py); tau units."""
 

@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.layering_code (run `make derive`).
-# Inputs: derive/emit.py derive/hydrodynamics.py derive/layering_code.py derive/multiscale.py derive/transport.py, sha256 188092f7816486fe6551a0b23944668d7e761eae9dd4905a8709038b4fef1a8d
+# Inputs: derive/emit.py derive/hydrodynamics.py derive/layering_code.py derive/multiscale.py derive/transport.py, sha256 42938530466ac3b7b448cd786ec372fbc73829874ea38d59bcbe8d3db75823f1
 # SymPy 1.14.0
 """Layering right-hand side of Eqs. (1)-(3), type-generic (+ - * / ** only): runs on floats,
 complex numbers, numpy arrays or truncated power series.

@@ -1,5 +1,5 @@
 # GENERATED FILE - do not edit. Written by shearband.derive.numeric_model (run `make derive`).
-# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 f9eea8f4c1726ffd5a0dcf22bca2979eac82baabe16c0b06ae464eaf1da76ea8
+# Inputs: derive/emit.py derive/homogeneous.py derive/hydrodynamics.py derive/linear.py derive/numeric_model.py derive/transport.py, sha256 f6ea4ed8964bc4bccec476a7893e34b0831a5ab145bf41b3087cdd4e51e552d5
 # SymPy 1.14.0
 """Numeric model of the linear theory."""
 
