@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
+from shearband.rundir import figstyle  # noqa: E402
+
 from . import accuracy, dns  # noqa: E402
 
 _STYLE = {
@@ -19,6 +21,13 @@ _STYLE = {
     "spectral-uniform": ("C3", "v", "IFRK4 pseudo-spectral, uniform dt"),
     "spectral-graded": ("C4", "D", "IFRK4 pseudo-spectral, graded dt"),
 }
+
+
+def _dress(ax: plt.Axes) -> None:
+    """The benchmark figures' look: small title, log grid, small legend."""
+    ax.title.set_fontsize(8)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
 
 
 def charts(res: dict, out: Path) -> list[Path]:
@@ -57,9 +66,7 @@ def _speed(sp: dict, path: Path) -> Path:
         ax.legend(fontsize=7)
     a.title.set_fontsize(8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return figstyle.save(fig, path)
 
 
 def _roofline(sp: dict, path: Path) -> Path:
@@ -77,13 +84,9 @@ def _roofline(sp: dict, path: Path) -> Path:
         ax.loglog([ai], [r["kernel_flops_per_s"] / 1e9], "o", color=c, label=label)
     ax.set(xlabel="arithmetic intensity (flop / byte, counted from the generated code)", ylabel="GFLOP/s",
            title="roofline of the generated kernel (quintic2d), bandwidth measured at each footprint")  # fmt: skip
-    ax.title.set_fontsize(8)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    _dress(ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return figstyle.save(fig, path)
 
 
 def _stability(st: dict, path: Path) -> Path:
@@ -101,14 +104,10 @@ def _stability(st: dict, path: Path) -> Path:
     ax.axhline(1e-4, color="C2", lw=1, label="the paper's dtau = 1e-4")
     ax.plot([100], [1e-4], "*", color="C2", ms=14, label="the paper's setting (100 x 100)")
     ax.set(xlabel="n", ylabel="dtau_max", title=f"RK4 + FD stability, {st['case']}")
-    ax.title.set_fontsize(8)
     _ticks(ax, ns)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    _dress(ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return figstyle.save(fig, path)
 
 
 def _work_precision(wp: dict, path: Path) -> Path:
@@ -153,9 +152,7 @@ def _work_precision(wp: dict, path: Path) -> Path:
     b.grid(True, which="both", alpha=0.3)
     b.legend(fontsize=6, ncol=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return figstyle.save(fig, path)
 
 
 # --- report ---------------------------------------------------------------------------------------------

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib import ticker
 
+from shearband.rundir import figstyle
 from shearband.rundir.figstyle import TITLE_PT, plt, sci
 from shearband.rundir.figstyle import save as _save
 
@@ -105,9 +106,7 @@ def xvariance(s: dict, run_dir: Path) -> Path:
     ax.set_yscale("log")
     ax.set_xlabel(r"$\tau = \epsilon^2 t$")
     ax.set_ylabel(r"$x$-variance of $\nu$")
-    for e in s["snapshots"]:
-        if e["kind"] == "requested":
-            ax.axvline(e["tau"], color="0.8", lw=0.8, zorder=-1)
+    figstyle.mark_snapshots(ax, s)
     ax.legend()
     ax.set_title(title(s, r"$x$-variance of the density against time"))
     return _save(fig, run_dir / "fig_xvariance.png")

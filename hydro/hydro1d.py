@@ -95,6 +95,7 @@ from .transport import (
     resolve_balance,
     theta0_from_e,
     transport,
+    unphysical,
 )
 
 __all__ = [
@@ -386,7 +387,7 @@ class Hydro1D:
         nu, up, w, th, nu_y, up_y, w_y, th_y = f
         del up
         if check and not (th.min() > 0.0 and nu.min() > 0.0 and nu.max() < self.nu_limit):
-            raise _Unphysical(self._diagnose(nu, th, self.nu_limit))
+            raise _Unphysical(unphysical(nu, th, self.nu_limit))
         tr = transport(nu, *self._tr_args)
         sq = np.sqrt(th)
         uy = eps + up_y
@@ -405,20 +406,6 @@ class Hydro1D:
         out[1:] = np.fft.rfft(np.stack([r_u, r_w, r_t]), axis=-1)
         out[1:, self.M + 1 :] = 0.0
         return out
-
-    @staticmethod
-    def _diagnose(nu, th, nu_limit=NU_MAX) -> str:
-        if not (np.all(np.isfinite(nu)) and np.all(np.isfinite(th))):
-            return "non-finite field values"
-        parts = []
-        if th.min() <= 0.0:
-            parts.append(f"theta reached {th.min():.3g} <= 0")
-        if nu.min() <= 0.0:
-            parts.append(f"nu reached {nu.min():.3g} <= 0")
-        if nu.max() >= nu_limit:
-            what = "validity limit of g(nu), Eq. (7)" if nu_limit == NU_MAX else "nu_limit"
-            parts.append(f"nu reached {nu.max():.4g} >= {nu_limit:g} ({what})")
-        return ", ".join(parts)
 
     # -- linearisation ---------------------------------------------------------------------------------
     def linear_matrix(self, m: int, rel_step: float = 1e-6) -> np.ndarray:

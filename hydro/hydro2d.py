@@ -67,7 +67,17 @@ from scipy import sparse
 
 from shearband.rundir.errors import BlowUp, ParameterError
 
-from .transport import NU_MAX, SQ2PI, SQPI2, finite_real, integer, resolve_balance, transport, transport_derivatives
+from .transport import (
+    NU_MAX,
+    SQ2PI,
+    SQPI2,
+    finite_real,
+    integer,
+    resolve_balance,
+    transport,
+    transport_derivatives,
+    unphysical,
+)
 
 __all__ = ["ETDRK4", "FIELDS", "Hydro2D", "Hydro2DParams", "run"]
 
@@ -153,8 +163,11 @@ class _Unphysical(Exception):
     """Raised inside the right-hand side when the fields leave the physical domain."""
 
 
-class Hydro2D:
-    """The pseudo-spectral model: band states (4, 2 My + 1, Mx + 1) of centred coefficients c_mn."""
+class ShearedBox:
+    """The periodic box of a 2D run under Lees-Edwards shear: homogeneous state (heating = dissipation), sizes, grid.
+
+    The sheared lattice realigns every t_r = Lx / (eps Ly); the paper's box is Lx = Ly = 2/eps.
+    """
 
     def __init__(self, params: Hydro2DParams):
         self.params = params.validate()
@@ -164,8 +177,15 @@ class Hydro2D:
         self.Lx = 2.0 / self.eps if params.Lx is None else float(params.Lx)
         self.Ly = 2.0 / self.eps if params.Ly is None else float(params.Ly)
         self.Nx, self.Ny = int(params.Nx), int(params.Ny)
-        self.Mx, self.My = (self.Nx - 1) // 3, (self.Ny - 1) // 3
         self.t_r = self.Lx / (self.eps * self.Ly)
+
+
+class Hydro2D(ShearedBox):
+    """The pseudo-spectral model: band states (4, 2 My + 1, Mx + 1) of centred coefficients c_mn."""
+
+    def __init__(self, params: Hydro2DParams):
+        super().__init__(params)
+        self.Mx, self.My = (self.Nx - 1) // 3, (self.Ny - 1) // 3
         self.dt = DT_EPS / self.eps if params.dt is None else float(params.dt)
         self.nu_limit = float(params.nu_limit)
         self.workers = int(params.fft_workers)
@@ -451,17 +471,7 @@ class Hydro2D:
 
     def physical_message(self, nu: np.ndarray, th: np.ndarray) -> str:
         """Why fields are unphysical ('' if they are not)."""
-        if not (np.all(np.isfinite(nu)) and np.all(np.isfinite(th))):
-            return "non-finite field values"
-        parts = []
-        if th.min() <= 0.0:
-            parts.append(f"theta reached {th.min():.3g} <= 0")
-        if nu.min() <= 0.0:
-            parts.append(f"nu reached {nu.min():.3g} <= 0")
-        if nu.max() >= self.nu_limit:
-            what = "validity limit of g(nu), Eq. (7)" if self.nu_limit == NU_MAX else "nu_limit"
-            parts.append(f"nu reached {nu.max():.4g} >= {self.nu_limit:g} ({what})")
-        return ", ".join(parts)
+        return unphysical(nu, th, self.nu_limit)
 
     def resolution_message(self, S: np.ndarray) -> str:
         """Under-resolution: the outer third of the band (|n| > 2My/3 or m > 2Mx/3) holds more than

@@ -21,24 +21,17 @@ import numpy as np
 
 from shearband.rundir.errors import BlowUp
 
-from .hydro2d import Hydro2DParams
-from .transport import SQ2PI, SQPI2, resolve_balance, transport
+from .hydro2d import Hydro2DParams, ShearedBox
+from .transport import SQ2PI, SQPI2, transport
 
 __all__ = ["Reference2D"]
 
 
-class Reference2D:
+class Reference2D(ShearedBox):
     """RK4 pseudo-spectral integration of the sheared-frame equations, no optimisation."""
 
     def __init__(self, params: Hydro2DParams):
-        params.validate()
-        self.nu0, self.eps = float(params.nu0), float(params.eps)
-        self.delta, self.theta0 = resolve_balance(self.nu0, self.eps, params.theta0, params.e)
-        self.e = 1.0 - self.delta
-        self.Lx = 2.0 / self.eps if params.Lx is None else float(params.Lx)
-        self.Ly = 2.0 / self.eps if params.Ly is None else float(params.Ly)
-        self.Nx, self.Ny = int(params.Nx), int(params.Ny)
-        self.t_r = self.Lx / (self.eps * self.Ly)
+        super().__init__(params)
         self.m = np.rint(np.fft.fftfreq(self.Nx) * self.Nx).astype(int)[None, :]  # signed mode numbers
         self.n = np.rint(np.fft.fftfreq(self.Ny) * self.Ny).astype(int)[:, None]
         self.Mx, self.My = (self.Nx - 1) // 3, (self.Ny - 1) // 3

@@ -31,10 +31,7 @@ Files (every one written whole: temporary name, then rename):
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import hashlib
 import json
-import math
 import os
 import signal
 import sys
@@ -48,7 +45,8 @@ import numpy as np
 from shearband.rundir import interrupts, provenance
 from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
 from shearband.rundir.errors import BlowUp, ParameterError
-from shearband.rundir.files import mark_failed, write_failure
+from shearband.rundir.files import write_failure
+from shearband.rundir.lifecycle import Lifecycle, ResumeError, check_resumable, default_directory, description
 from shearband.rundir.progress import Progress
 
 from .hydro2d import ETDRK4, FIELDS, Hydro2D, run
@@ -70,27 +68,7 @@ from .scene import DnsScene, DnsSceneError, initial_state, load, params
 __all__ = ["CHECKPOINT", "FORMAT", "SERIES", "ResumeError", "add_arguments", "main", "read_series", "read_snapshot",
            "read_summary", "run_scene"]  # fmt: skip
 
-RUNS = Path("runs")
-FINISHED = ("finished-steady", "decayed", "tau-end")
 SERIES_KEYS = ("tau", "t", "xvar_mean", "xvar_max", "profile_amp", "dnu_max", "mass")
-
-
-class ResumeError(ValueError):
-    """A run directory that cannot be resumed with the given scene; the message names the difference."""
-
-
-def description(scene: DnsScene) -> dict:
-    """The resolved run description (run.json "scene"): every validated value, none of the file's text."""
-    d = dataclasses.asdict(scene)
-    d.pop("path")
-    d.pop("overrides")
-    return clean(d)
-
-
-def default_directory(scene: DnsScene) -> Path:
-    """runs/<scene>/<10 hex digits of the resolved description's sha256>."""
-    key = hashlib.sha256(json.dumps(description(scene), sort_keys=True).encode()).hexdigest()[:10]
-    return RUNS / scene.name / key
 
 
 # --- the run ----------------------------------------------------------------------------------------------
@@ -104,7 +82,7 @@ def diagnostics(model: Hydro2D, S: np.ndarray, lab: np.ndarray) -> dict:
             "mass": model.mass(S)}  # fmt: skip
 
 
-class DnsRun:
+class DnsRun(Lifecycle):
     """One DNS run in its locked directory: stops, snapshots, checkpoints, the final status."""
 
     def __init__(self, scene: DnsScene, directory: Path, progress: bool | None) -> None:
@@ -260,7 +238,6 @@ class DnsRun:
     def loop(self, stop: interrupts.StopRequest) -> str:
         sc = self.scene
         last_target = max(sc.snapshots) if sc.snapshots else None
-        every_tau = sc.checkpoint_every_tau
         prev_tau = self.tau
         for tau in self.stops:
             if tau <= self.tau * (1 + 1e-12):
@@ -282,50 +259,31 @@ class DnsRun:
             else:
                 self.prev_profile = dg["profile"]
             prev_tau = tau
-            due = self.wall - self.last_checkpoint_wall >= sc.checkpoint_every_s
-            if every_tau is not None:
-                last = self.summary["checkpoints"]["last_tau"] or 0.0
-                due |= math.floor(self.tau / every_tau + 1e-9) > math.floor(last / every_tau + 1e-9)
-            if stop.requested:
+            if self.interval_done(self.tau, stop):
                 return "interrupted"
-            if due:
-                self.checkpoint()
-                self.write_summary()
         return "tau-end"
 
-    def finish(self, status: str, figures: bool, extra: dict | None = None) -> dict:
-        s = self.summary
-        done = [e.get("requested_tau") for e in s["snapshots"]]
-        s["not_reached"] = [t for t in self.scene.snapshots if t not in done]
-        s.update({"status": status, "finished": provenance.now(), **(extra or {})})
+    def cost(self) -> dict:
         steps = self.it.steps
         ms = 1e3 * self.wall / steps if steps else None
         grid = [self.model.Ny, self.model.Nx]
-        s["cost"] = {"steps": steps, "wall_time_s": self.wall, "ms_per_step": ms, "grid": grid}
-        if status in FINISHED or status == "interrupted":
-            self.snapshot("final" if status != "interrupted" else "interrupted")
-            self.checkpoint()
-        self.write_summary()
-        if figures and status != "blown-up":
-            from . import figures as fig
+        return {"cost": {"steps": steps, "wall_time_s": self.wall, "ms_per_step": ms, "grid": grid}}
 
-            s["figures"] = [str(p.relative_to(self.dir)) for p in fig.make_all(self.dir)]
-            self.write_summary()
-        return s
+    def blow_up_record(self, exc: BlowUp) -> dict:
+        if isinstance(exc.partial, dict):  # the last good state is what the summary's final fields show
+            self.it.set_state(exc.partial)
+        tau = None if exc.time is None else exc.time * self.eps2
+        return {"step": exc.step, "t": exc.time, "tau": tau, "message": str(exc)}
+
+    def make_figures(self) -> list[Path]:
+        from . import figures
+
+        return figures.make_all(self.dir)
 
 
 def _resume_check(directory: Path, scene: DnsScene) -> None:
-    recorded = json.loads((directory / MARKER).read_text())
-    now = description(scene)
-    diff = sorted(k for k in set(now) | set(recorded["scene"]) if now.get(k) != recorded["scene"].get(k))
-    if diff:
-        shown = ", ".join(f"{k}: {recorded['scene'].get(k)!r} recorded, {now.get(k)!r} given" for k in diff[:3])
-        raise ResumeError(f"--resume {str(directory)!r}: the scene differs from the recorded run ({shown})")
-    status = read_summary(directory).get("status")
-    if status in FINISHED:
-        raise ResumeError(f"--resume {str(directory)!r}: the run has already ended ({status}); nothing to resume")
-    if not (directory / CHECKPOINT).is_file():
-        raise ResumeError(f"--resume {str(directory)!r}: no checkpoint to resume from")
+    check_resumable(directory, json.loads((directory / MARKER).read_text())["scene"], description(scene),
+                    read_summary(directory).get("status"), directory / CHECKPOINT)  # fmt: skip
 
 
 def run_scene(
@@ -347,47 +305,28 @@ def run_scene(
         if mode == "resume":
             _resume_check(rd.path, scene)
         r = DnsRun(scene, rd.path, progress)
-        try:
+
+        def begin() -> None:
             if mode == "resume":
-                r.summary = read_summary(rd.path)
-                r.restore()
-                r.summary["status"] = "running"
-                r.summary.setdefault("resumed", []).append(provenance.now())
-            else:
-                write_json(rd.path / MARKER, {"format": "shearband-dns-run-description/1", "scene": description(scene),
-                                              "overrides": dict(scene.overrides)})  # fmt: skip
-                t0 = time.perf_counter()
-                init = r.start()
-                init["wall_time_s"] = time.perf_counter() - t0
-                r.summary = r.new_summary(argv, init)
-                lab = r.it.lab_fields()
-                r.snapshot("initial", lab=lab)
-                dg = r.record(lab)
-                r.prev_profile = dg["profile"]
-                r.checkpoint()
-                r.write_summary()
-            status = r.loop(stop)
-            extra = {"exit_status": stop.exit_status, "signal": stop.name} if status == "interrupted" else None
-            r.progress.close()
-            summary = r.finish(status, figures, extra)
-        except BlowUp as exc:
-            r.progress.close()
-            if r.summary:
-                if isinstance(exc.partial, dict):
-                    r.it.set_state(exc.partial)
-                r.finish("blown-up", figures, {"blow_up": {"step": exc.step, "t": exc.time,
-                                                           "tau": None if exc.time is None else exc.time * r.eps2,
-                                                           "message": str(exc)}})  # fmt: skip
-            raise
-        except OSError as exc:
-            r.progress.close()
-            mark_failed(r.summary, r.write_summary, exc)
-            raise
+                r.resume(read_summary(rd.path))
+                return
+            write_json(rd.path / MARKER, {"format": "shearband-dns-run-description/1", "scene": description(scene),
+                                          "overrides": dict(scene.overrides)})  # fmt: skip
+            t0 = time.perf_counter()
+            init = r.start()
+            init["wall_time_s"] = time.perf_counter() - t0
+            r.summary = r.new_summary(argv, init)
+            lab = r.it.lab_fields()
+            r.snapshot("initial", lab=lab)
+            r.prev_profile = r.record(lab)["profile"]
+            r.checkpoint()
+            r.write_summary()
+
+        summary = r.execute(begin, stop, figures)
     if log:
-        log(f"{scene.name}: {status} at tau = {r.tau:.6g} (t = {r.it.t:.6g}) after {r.it.steps} steps"
+        log(f"{scene.name}: {summary['status']} at tau = {r.tau:.6g} (t = {r.it.t:.6g}) after {r.it.steps} steps"
             f" ({r.wall:.2f} s of stepping); outputs in {rd.path}")  # fmt: skip
     return summary
-
 
 
 # --- command line -----------------------------------------------------------------------------------------

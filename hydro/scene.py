@@ -31,7 +31,6 @@ Every refusal is a :class:`DnsSceneError` (a ValueError) with a one-line message
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -65,27 +64,17 @@ SETTABLE = (
     "numerics.fft_workers",
     "numerics.phi_cache_mb",
 )
-_NUM = (float, int)
+_NUM = schema.NUMBER
 _KEYS: dict[str, dict[str, tuple[type, ...]]] = {
     "scene": {"name": (str,), "title": (str,), "description": (str,)},
     "physics": {"nu0": _NUM, "theta0": _NUM, "e": _NUM, "eps": _NUM, "Lx": _NUM, "Ly": _NUM},
     "grid": {"nx": (int,), "ny": (int,)},
     "time": {
+        **schema.RUN_TIME_KEYS,
         "dt": _NUM,
-        "tau_end": _NUM,
-        "snapshots": (list,),
-        "check_every": _NUM,
-        "steady_tol": _NUM,
-        "zero_tol": _NUM,
-        "checkpoint_every_s": _NUM,
-        "checkpoint_every_tau": _NUM,
     },
     "initial": {
-        "kind": (str,),
-        "amplitude": _NUM,
-        "seed": (int,),
-        "modes": (int,),
-        "max_wavenumber": (int,),
+        **schema.RANDOM_SINES_KEYS,
         "field": (str,),
         "band_amplitude": _NUM,
         "band_mode": (int,),
@@ -411,13 +400,7 @@ def parse_sets(sets: Sequence[str]) -> dict[str, object]:
 
 def load(path: str | Path, sets: Sequence[str] = ()) -> DnsScene:
     """Read, override (--set KEY=VALUE) and validate a scene file."""
-    path = Path(path)
-    if not path.is_file():
-        raise DnsSceneError(f"scene file {str(path)!r} not found")
-    try:
-        doc = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise DnsSceneError(f"{path.name}: not valid TOML ({exc})".replace("\n", " ")) from None
+    doc = schema.read_toml(path, DnsSceneError)
     return from_dict(doc, parse_sets(sets), path=str(path))
 
 

@@ -26,12 +26,28 @@ __all__ = [
     "theta0_from_e",
     "transport",
     "transport_derivatives",
+    "unphysical",
 ]
 
 NU_MAX = 0.7  # validity limit of g(nu), stated under Eq. (7)
 SQ2PI = math.sqrt(2.0 * math.pi)
 SQPI2 = math.sqrt(math.pi / 2.0)
 TRANSPORT_NAMES = ("g", "p", "xi", "eta", "kappa", "lambda")
+
+
+def unphysical(nu: np.ndarray, th: np.ndarray, nu_limit: float = NU_MAX) -> str:
+    """Why fields lie outside the model ('' if they do not): non-finite, theta or nu <= 0, nu at its limit."""
+    if not (np.all(np.isfinite(nu)) and np.all(np.isfinite(th))):
+        return "non-finite field values"
+    parts = []
+    if th.min() <= 0.0:
+        parts.append(f"theta reached {th.min():.3g} <= 0")
+    if nu.min() <= 0.0:
+        parts.append(f"nu reached {nu.min():.3g} <= 0")
+    if nu.max() >= nu_limit:
+        what = "validity limit of g(nu), Eq. (7)" if nu_limit == NU_MAX else "nu_limit"
+        parts.append(f"nu reached {nu.max():.4g} >= {nu_limit:g} ({what})")
+    return ", ".join(parts)
 
 
 def g_radial(nu: np.ndarray | float) -> np.ndarray | float:

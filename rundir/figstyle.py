@@ -51,3 +51,10 @@ def save(fig: plt.Figure, path: Path, dpi: int = 110) -> Path:
         fig.savefig(tmp, format="png", dpi=dpi)
     plt.close(fig)
     return Path(path)
+
+
+def mark_snapshots(ax: plt.Axes, summary: dict) -> None:
+    """Faint vertical lines at the requested snapshot times of a run, behind the curves."""
+    for e in summary["snapshots"]:
+        if e["kind"] == "requested":
+            ax.axvline(e["tau"], color="0.8", lw=0.8, zorder=-1)

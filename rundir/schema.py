@@ -3,8 +3,40 @@
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Collection, Mapping, Sequence
+from pathlib import Path
 
+NUMBER = (float, int)
+"""A scene number: TOML float or integer (booleans are refused by check_tables)."""
+RUN_TIME_KEYS: dict[str, tuple[type, ...]] = {
+    "tau_end": NUMBER,
+    "snapshots": (list,),
+    "steady_tol": NUMBER,
+    "zero_tol": NUMBER,
+    "check_every": NUMBER,
+    "checkpoint_every_s": NUMBER,
+    "checkpoint_every_tau": NUMBER,
+}
+"""The [time] keys of every run: its end, requested snapshots, stop tests (tau units), checkpoint spacing."""
+RANDOM_SINES_KEYS: dict[str, tuple[type, ...]] = {
+    "kind": (str,),
+    "amplitude": NUMBER,
+    "seed": (int,),
+    "modes": (int,),
+    "max_wavenumber": (int,),
+}
+"""The [initial] keys of the paper's initial data: seeded random sines of small amplitude."""
+
+def read_toml(path: str | Path, error: type[Exception], what: str = "scene file") -> dict:
+    """The TOML document at path, or `error` with one line (missing file, not TOML)."""
+    path = Path(path)
+    if not path.is_file():
+        raise error(f"{what} {str(path)!r} not found")
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"{path.name}: not valid TOML ({exc})".replace("\n", " ")) from None
 
 def check_tables(doc: Mapping, keys: Mapping[str, Mapping[str, tuple[type, ...]]],
                  required: Mapping[str, tuple[str, ...]], error: type[Exception]) -> dict:  # fmt: skip

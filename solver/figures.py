@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib import ticker
 
+from shearband.rundir import figstyle
 from shearband.rundir.figstyle import TITLE_PT, decade, plt, scaled_label, sci
 from shearband.rundir.figstyle import number as _m
 from shearband.rundir.figstyle import save as _save
@@ -164,9 +165,7 @@ def _amplitude(s: dict, run_dir: Path) -> Path:
     ax.set_yscale("log")
     ax.set_xlabel(r"$\tau$")
     ax.set_ylabel(f"${sym}$")
-    for e in s["snapshots"]:
-        if e["kind"] == "requested":
-            ax.axvline(e["tau"], color="0.8", lw=0.8, zorder=-1)
+    figstyle.mark_snapshots(ax, s)
     ax.legend()
     ax.set_title(_title(s, "amplitude against time"))
     return _save(fig, run_dir / "fig_amplitude.png")

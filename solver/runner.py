@@ -29,10 +29,7 @@ D1, D2 vanish) the run stays 2D.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
-import os
 import signal
 import sys
 import time
@@ -44,7 +41,15 @@ import numpy as np
 from shearband.rundir import interrupts, provenance
 from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
 from shearband.rundir.errors import BlowUp
-from shearband.rundir.files import mark_failed, write_failure
+from shearband.rundir.files import write_failure
+from shearband.rundir.lifecycle import (
+    Lifecycle,
+    ResumeError,
+    check_resumable,
+    default_directory,
+    description,
+    point_latest,
+)
 from shearband.rundir.progress import Progress
 
 from . import output, work_precision
@@ -55,19 +60,13 @@ from .methods import PaperMethod, SpectralMethod
 from .scene import Scene, SceneError
 from .stepper import RK4_REAL_LIMIT, StabilityReport, stability
 
-RUNS = Path("runs")
 SWITCH_TOL = 1e-6
-FINISHED = ("finished-steady", "decayed", "tau-end")
 FIGURE_LEVELS = (0.1, 0.5, 0.9)
 """Growing runs also save the field where max|A| first reaches these fractions of the saturated amplitude."""
 
 
 class StabilityError(ValueError):
     """dtau above the linear RK4 stability bound (pass force=True / --force to run anyway)."""
-
-
-class ResumeError(ValueError):
-    """A run directory that cannot be resumed with the given scene; the message names the difference."""
 
 
 # --- before any output ------------------------------------------------------------------------------------
@@ -99,20 +98,6 @@ def check_stability(scene: Scene, res: Resolution, force: bool) -> StabilityRepo
             " --set time.method=spectral, or --force"
         )
     return stab
-
-
-def description(scene: Scene) -> dict:
-    """The resolved run description (run.json "scene"): every validated value, none of the file's text."""
-    d = dataclasses.asdict(scene)
-    d.pop("path")
-    d.pop("overrides")
-    return output.clean(d)
-
-
-def default_directory(scene: Scene) -> Path:
-    """runs/<scene>/<10 hex digits of the resolved description's sha256>: one folder per configuration."""
-    key = hashlib.sha256(json.dumps(description(scene), sort_keys=True).encode()).hexdigest()[:10]
-    return RUNS / scene.name / key
 
 
 def paper_notes(scene: Scene, res: Resolution) -> list[str]:
@@ -197,7 +182,7 @@ def _coupling_tail(closure: Closure, h: float, dtau: float, tau_end: float):
 
 
 # --- the run ----------------------------------------------------------------------------------------------
-class Run:
+class Run(Lifecycle):
     """One run in its locked directory: the loop over stops, snapshots, checkpoints, the final status."""
 
     def __init__(self, scene: Scene, res: Resolution, directory: Path, stab: StabilityReport | None,
@@ -396,9 +381,7 @@ class Run:
         return None
 
     def loop(self, stop: interrupts.StopRequest) -> str:
-        sc = self.scene
         last_target = max(self.targets) if self.targets else None
-        every_tau = sc.checkpoint_every_tau
         for position in self.stops:
             if position <= self.method.position(self.method.tau):
                 continue
@@ -419,48 +402,23 @@ class Run:
                 status = self.steady()
                 if status:
                     return status
-            due = self.wall - self.last_checkpoint_wall >= sc.checkpoint_every_s
-            if every_tau is not None:
-                due |= math.floor(self.method.tau / every_tau + 1e-9) > math.floor(
-                    (self.summary["checkpoints"]["last_tau"] or 0.0) / every_tau + 1e-9)
-            if stop.requested:
+            if self.interval_done(self.method.tau, stop):
                 return "interrupted"
-            if due:
-                self.checkpoint()
-                self.write_summary()
         return "tau-end"
 
-    def finish(self, status: str, figures: bool, extra: dict | None = None) -> dict:
-        s = self.summary
-        s["not_reached"] = [t for t in self.scene.snapshots
-                            if t not in [e.get("requested_tau") for e in s["snapshots"]]]  # fmt: skip
-        s.update({"status": status, "finished": provenance.now(), **(extra or {})})
+    def cost(self) -> dict:
         steps = self.method.steps
-        s["us_per_step"] = 1e6 * self.wall / steps if steps else None
-        if status in FINISHED or status == "interrupted":
-            self.snapshot("final" if status != "interrupted" else "interrupted")
-            self.checkpoint()
-        self.write_summary()
-        if figures and status != "blown-up":
-            from . import figures as fig
+        return {"us_per_step": 1e6 * self.wall / steps if steps else None}
 
-            s["figures"] = [str(p.relative_to(self.dir)) for p in fig.make_all(self.dir)]
-            self.write_summary()
-        return s
+    def make_figures(self) -> list[Path]:
+        from . import figures
+
+        return figures.make_all(self.dir)
 
 
 def _resume_check(directory: Path, scene: Scene) -> None:
-    recorded = output.read_run(directory)
-    now = description(scene)
-    diff = sorted(k for k in set(now) | set(recorded["scene"]) if now.get(k) != recorded["scene"].get(k))
-    if diff:
-        shown = ", ".join(f"{k}: {recorded['scene'].get(k)!r} recorded, {now.get(k)!r} given" for k in diff[:3])
-        raise ResumeError(f"--resume {str(directory)!r}: the scene differs from the recorded run ({shown})")
-    status = output.read_summary(directory).get("status")
-    if status in FINISHED:
-        raise ResumeError(f"--resume {str(directory)!r}: the run has already ended ({status}); nothing to resume")
-    if not (directory / output.CHECKPOINT).is_file():
-        raise ResumeError(f"--resume {str(directory)!r}: no checkpoint to resume from")
+    check_resumable(directory, output.read_run(directory)["scene"], description(scene),
+                    output.read_summary(directory).get("status"), directory / output.CHECKPOINT)  # fmt: skip
 
 
 def run_scene(
@@ -496,12 +454,10 @@ def run_scene(
         run = Run(scene, res, rd.path, stab, switch_tol, which, progress)
         if choice is not None:
             run.method = choice.adopt(run.method)  # the chosen grid (fields still written on the scene's)
-        try:
+
+        def begin() -> None:
             if mode == "resume":
-                run.summary = output.read_summary(rd.path)
-                run.restore()
-                run.summary["status"] = "running"
-                run.summary.setdefault("resumed", []).append(provenance.now())
+                run.resume(output.read_summary(rd.path))
             else:
                 output.write_json(rd.path / MARKER, {"format": "shearband-run-description/1",
                                                      "scene": description(scene), "overrides": dict(scene.overrides),
@@ -515,37 +471,13 @@ def run_scene(
                 run.checkpoint()
                 run.write_summary()
             if out is None:
-                _point_latest(rd.path)
-            status = run.loop(stop)
-            extra = {"exit_status": stop.exit_status, "signal": stop.name} if status == "interrupted" else None
-            run.progress.close()
-            summary = run.finish(status, figures, extra)
-        except BlowUp as exc:
-            run.progress.close()
-            run.finish("blown-up", figures, {"blow_up": {"step": exc.step, "tau": exc.time, "message": str(exc)}})
-            raise
-        except OSError as exc:
-            run.progress.close()
-            mark_failed(run.summary, run.write_summary, exc)
-            raise
+                point_latest(rd.path)
+
+        summary = run.execute(begin, stop, figures)
     if log:
-        log(f"{scene.name}: {status} at tau = {run.method.tau:.6g} after {run.method.steps} steps"
+        log(f"{scene.name}: {summary['status']} at tau = {run.method.tau:.6g} after {run.method.steps} steps"
             f" ({run.wall:.2f} s of stepping); outputs in {rd.path}")  # fmt: skip
     return summary
-
-
-
-def _point_latest(path: Path) -> None:
-    """runs/<scene>/latest -> the newest run directory of that scene."""
-    link = path.parent / "latest"
-    tmp = path.parent / f".latest.{os.getpid()}"
-    try:
-        if tmp.is_symlink():
-            tmp.unlink()
-        tmp.symlink_to(path.name)
-        os.replace(tmp, link)
-    except OSError:
-        pass
 
 
 def cli(args) -> int:

@@ -24,7 +24,6 @@ whose message says why.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -63,30 +62,20 @@ CLOSURES = ("adiabatic", "hybrid-H1-H3", "constant")
 MAX_SNAPSHOTS = 200
 """More requested snapshots than this are refused (each is a field file; the figures show a few)."""
 
-_NUM = (float, int)
+_NUM = schema.NUMBER
 _KEYS: dict[str, dict[str, tuple[type, ...]]] = {
     "scene": {"name": (str,), "title": (str,), "description": (str,), "model": (str,), "dim": (int,)},
     "physics": {"nu0": _NUM, "theta0": _NUM, "eps": _NUM, "L": _NUM, "L_over_Lc": _NUM},
     "grid": {"n": (int,)},
     "time": {
+        **schema.RUN_TIME_KEYS,
         "method": (str,),
         "dtau": _NUM,
         "tolerance": _NUM,
-        "tau_end": _NUM,
-        "snapshots": (list,),
-        "steady_tol": _NUM,
-        "zero_tol": _NUM,
-        "check_every": _NUM,
         "runaway": _NUM,
-        "checkpoint_every_s": _NUM,
-        "checkpoint_every_tau": _NUM,
     },
     "initial": {
-        "kind": (str,),
-        "amplitude": _NUM,
-        "seed": (int,),
-        "modes": (int,),
-        "max_wavenumber": (int,),
+        **schema.RANDOM_SINES_KEYS,
         "path": (str,),
     },
     "coefficients": {
@@ -365,13 +354,7 @@ def from_dict(doc: Mapping, overrides: Mapping[str, object] | None = None, path:
 
 def load(path: str | Path, sets: Sequence[str] = ()) -> Scene:
     """Read, override (--set KEY=VALUE) and validate a scene file."""
-    path = Path(path)
-    if not path.is_file():
-        raise SceneError(f"scene file {str(path)!r} not found")
-    try:
-        doc = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SceneError(f"{path.name}: not valid TOML ({exc})") from None
+    doc = schema.read_toml(path, SceneError)
     return from_dict(doc, parse_sets(sets), path=str(path))
 
 

@@ -42,6 +42,7 @@ from shearband.hydro import runner  # noqa: E402
 from shearband.hydro.hydro2d import Hydro2D  # noqa: E402
 from shearband.hydro.scene import load, sine_modes  # noqa: E402
 from shearband.hydro.scene import params as scene_params  # noqa: E402
+from shearband.rundir.lifecycle import FINISHED  # noqa: E402
 
 from .artefact import RESULTS, ROOT, inputs_digest, write_json  # noqa: E402
 
@@ -86,7 +87,7 @@ def run(name: str, sets: tuple[str, ...] = (), tag: str = "", log=print) -> tupl
         s = runner.read_summary(out) if same else None
     except (OSError, ValueError, KeyError):
         s = None
-    if s is not None and s["status"] in runner.FINISHED:
+    if s is not None and s["status"] in FINISHED:
         log(f"  {name}{tag}: reused ({s['status']} at tau = {s['tau_final']:.4g}, {s['wall_time_s']:.1f} s stepping)")
         return out, s
     t0 = time.perf_counter()

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import signal
+import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +28,22 @@ COEF = {"sigma_c": 1.3, "D": 0.07, "beta_bar": -0.8, "gamma_bar": -40.0, "eps": 
 def decaying_d12(tau: float) -> tuple[float, float]:
     """Time-dependent, non-zero D1, D2 (decaying, as the hybrid ones do)."""
     return 0.09 * math.exp(-tau / 0.3) + 0.02, 0.05 * math.cos(3.0 * tau) * math.exp(-tau)
+
+
+def interrupting_d12(after: float) -> tuple[CallableClosure, list[float]]:
+    """decaying_d12 that sends this process one SIGINT, once the run's handler is installed, past tau = after.
+
+    The list records the tau at which it was sent.
+    """
+    sent: list[float] = []
+
+    def d12(tau: float) -> tuple[float, float]:
+        if tau > after and not sent and signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+            sent.append(tau)
+            os.kill(os.getpid(), signal.SIGINT)
+        return decaying_d12(tau)
+
+    return CallableClosure(d12, "d"), sent
 
 
 TIME_DEPENDENT = CallableClosure(decaying_d12, "decaying test closure")
@@ -55,3 +76,19 @@ def field():
 def builds() -> list[str]:
     """The kernel builds that import and run on this CPU."""
     return kernels.available()
+
+
+def wait_for_checkpoint(out: Path, tau: float, proc: subprocess.Popen, timeout: float = 90.0) -> None:
+    """Until the run writing `out` has its last checkpoint at or past tau (the run is mid-way)."""
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        try:
+            last = json.loads((out / "summary.json").read_text())["checkpoints"]["last_tau"] or 0.0
+        except (OSError, ValueError, KeyError):
+            last = 0.0
+        if last >= tau:
+            return
+        if proc.poll() is not None:
+            raise AssertionError(f"run ended before tau = {tau}: {proc.stderr.read()}")
+        time.sleep(0.05)
+    raise AssertionError("timed out waiting for the run")

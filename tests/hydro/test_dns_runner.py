@@ -10,7 +10,6 @@ import json
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import h5py
@@ -19,6 +18,7 @@ import pytest
 
 from shearband.hydro import runner
 from shearband.hydro.scene import DnsSceneError, load
+from tests.conftest import wait_for_checkpoint
 
 SCENE = """
 [scene]
@@ -51,22 +51,6 @@ def scene_file(tmp_path: Path, tau_end: float = 0.2, snapshots: str = "[0.05, 0.
 def start(scene: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "shearband.hydro.runner", str(scene), "--out", str(out), *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
-
-
-def wait_for(out: Path, tau: float, proc: subprocess.Popen, timeout: float = 90.0) -> None:
-    """Until the run's last checkpoint is at or past tau."""
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        try:
-            last = json.loads((out / "summary.json").read_text())["checkpoints"]["last_tau"] or 0.0
-        except (OSError, ValueError, KeyError):
-            last = 0.0
-        if last >= tau:
-            return
-        if proc.poll() is not None:
-            raise AssertionError(f"run ended before tau = {tau}: {proc.stderr.read()}")
-        time.sleep(0.05)
-    raise AssertionError("timed out waiting for the run")
 
 
 def cli(*argv: str) -> int:
@@ -159,7 +143,7 @@ def test_a_finished_run_is_neither_overwritten_silently_nor_resumed(tmp_path, ca
 def test_an_interrupt_ends_the_run_cleanly_with_its_state_saved(tmp_path, sig, code):
     out = tmp_path / "run"
     proc = start(scene_file(tmp_path, tau_end=20.0, snapshots="[0.01, 19.0]"), out)
-    wait_for(out, 0.02, proc)
+    wait_for_checkpoint(out, 0.02, proc)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code
@@ -178,7 +162,7 @@ def test_a_killed_run_resumes_to_bit_identical_fields(tmp_path):
     ref = runner.run_scene(load(scene), out=tmp_path / "ref", figures=False)
     out = tmp_path / "killed"
     proc = start(scene, out)
-    wait_for(out, 0.1, proc)
+    wait_for_checkpoint(out, 0.1, proc)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert runner.read_summary(out)["status"] == "running"

@@ -4,8 +4,6 @@ grid written on the scene's grid, and the same outputs, blow-up detection, check
 the paper's path. Explicit coefficients and closures only (no derived closure's numbers)."""
 
 import math
-import os
-import signal
 
 import numpy as np
 import pytest
@@ -16,7 +14,7 @@ from shearband.solver import methods, output, runner, spectral
 from shearband.solver.closure import CallableClosure
 from shearband.solver.initial import grid_coordinates
 from shearband.solver.scene import from_dict
-from tests.conftest import decaying_d12, make_coefficients
+from tests.conftest import decaying_d12, interrupting_d12, make_coefficients
 from tests.solver.test_scene import doc
 
 SIGMA, BETA = 1.0, -1.0
@@ -214,16 +212,10 @@ def test_an_interrupted_spectral_run_resumes_to_bit_identical_fields(tmp_path):
     """SIGINT from inside the run (the D1, D2 hook at tau > 0.3), then --resume, against one uninterrupted run."""
     s = from_dict(doc(time__method="spectral", time__dtau=0.02, time__tau_end=0.8, time__snapshots=[0.2, 0.6],
                       time__checkpoint_every_tau=0.1, grid__n=16, initial__max_wavenumber=3))  # fmt: skip
-    sent = []
-
-    def interrupting(tau: float) -> tuple[float, float]:
-        if tau > 0.3 and not sent and signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
-            sent.append(tau)
-            os.kill(os.getpid(), signal.SIGINT)
-        return decaying_d12(tau)
+    interrupting, sent = interrupting_d12(after=0.3)
 
     ref = runner.run_scene(s, out=tmp_path / "ref", figures=False, closure=CallableClosure(decaying_d12, "d"))
-    cut = runner.run_scene(s, out=tmp_path / "cut", figures=False, closure=CallableClosure(interrupting, "d"))
+    cut = runner.run_scene(s, out=tmp_path / "cut", figures=False, closure=interrupting)
     assert cut["status"] == "interrupted" and sent
     done = runner.run_scene(s, out=tmp_path / "cut", figures=False, mode="resume",
                             closure=CallableClosure(decaying_d12, "d"))  # fmt: skip

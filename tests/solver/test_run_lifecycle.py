@@ -1,13 +1,11 @@
 """Runs a user can trust: interrupts end cleanly, a killed run resumes to identical fields, a run directory is
 never shared, a write failure is reported, initial data can come from a saved field. Real subprocesses."""
 
-import json
 import os
 import resource
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import h5py
@@ -17,6 +15,7 @@ import pytest
 from shearband.solver import output, runner
 from shearband.solver.runner import ResumeError
 from shearband.solver.scene import load
+from tests.conftest import wait_for_checkpoint
 
 SCENE = """
 [scene]
@@ -63,27 +62,11 @@ def start(scene: Path, out: Path, *extra: str, **kw) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)  # fmt: skip
 
 
-def wait_for(out: Path, tau: float, proc: subprocess.Popen, timeout: float = 60.0) -> None:
-    """Until the run's last checkpoint is at or past tau (the run is mid-way)."""
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        try:
-            last = json.loads((out / "summary.json").read_text())["checkpoints"]["last_tau"] or 0.0
-        except (OSError, ValueError, KeyError):
-            last = 0.0
-        if last >= tau:
-            return
-        if proc.poll() is not None:
-            raise AssertionError(f"run ended before tau = {tau}: {proc.stderr.read()}")
-        time.sleep(0.05)
-    raise AssertionError("timed out waiting for the run")
-
-
 @pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_an_interrupt_ends_the_run_cleanly_with_its_state_saved(tmp_path, sig, code):
     out = tmp_path / "run"
     proc = start(scene_file(tmp_path), out)
-    wait_for(out, 0.5, proc)
+    wait_for_checkpoint(out, 0.5, proc)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code
@@ -103,7 +86,7 @@ def test_a_killed_run_resumes_to_bit_identical_fields_and_statistics(tmp_path, m
     ref = runner.run_scene(load(scene), out=tmp_path / "ref", figures=False)
     out = tmp_path / "killed"
     proc = start(scene, out)
-    wait_for(out, 1.2, proc)
+    wait_for_checkpoint(out, 1.2, proc)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert output.read_summary(out)["status"] == "running"
@@ -151,7 +134,7 @@ def test_resume_accepts_the_same_scene_and_refuses_a_different_one_naming_it(tmp
     scene = scene_file(tmp_path)
     out = tmp_path / "r"
     proc = start(scene, out)
-    wait_for(out, 0.5, proc)
+    wait_for_checkpoint(out, 0.5, proc)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     with pytest.raises(ResumeError, match=r"n: 48 recorded, 32 given"):

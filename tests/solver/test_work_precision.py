@@ -4,8 +4,6 @@ choice. A synthetic model on explicit-coefficient scenes, except the check that 
 
 import json
 import math
-import os
-import signal
 
 import numpy as np
 import pytest
@@ -14,7 +12,7 @@ from shearband.solver import methods, output, runner, work_precision
 from shearband.solver.closure import CallableClosure
 from shearband.solver.coefficients import resolve
 from shearband.solver.scene import SceneError, from_dict, load, with_overrides
-from tests.conftest import SCENES, decaying_d12
+from tests.conftest import SCENES, decaying_d12, interrupting_d12
 from tests.solver.test_scene import doc
 
 AUTO = dict(time__method="auto", time__tolerance=1e-3, time__dtau=1e-4, time__tau_end=0.2, time__snapshots=[0.1, 0.2],
@@ -162,16 +160,10 @@ def test_an_interrupted_auto_run_resumes_with_its_recorded_choice(tmp_path, mode
     sc = auto_scene(time__tau_end=0.6, time__snapshots=[0.2, 0.6], time__checkpoint_every_tau=0.1)
     closure = CallableClosure(decaying_d12, "d")
     model_file(synthetic_model(sc, closure))
-    sent = []
-
-    def interrupting(tau: float) -> tuple[float, float]:
-        if tau > 0.3 and not sent and signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
-            sent.append(tau)
-            os.kill(os.getpid(), signal.SIGINT)
-        return decaying_d12(tau)
+    interrupting, sent = interrupting_d12(after=0.3)
 
     ref = runner.run_scene(sc, out=tmp_path / "ref", figures=False, closure=closure)
-    cut = runner.run_scene(sc, out=tmp_path / "cut", figures=False, closure=CallableClosure(interrupting, "d"))
+    cut = runner.run_scene(sc, out=tmp_path / "cut", figures=False, closure=interrupting)
     assert cut["status"] == "interrupted"
     cheap_24 = {"paper": [[16, 1.0], [64, 1.0]], "spectral": [[8, 1.0], [23, 1.0], [24, 1e-12]]}
     model_file(synthetic_model(sc, closure, cost=cheap_24))  # would now choose n = 24
