@@ -92,3 +92,18 @@ def wait_for_checkpoint(out: Path, tau: float, proc: subprocess.Popen, timeout: 
             raise AssertionError(f"run ended before tau = {tau}: {proc.stderr.read()}")
         time.sleep(0.05)
     raise AssertionError("timed out waiting for the run")
+
+
+def interrupt_mid_run(proc: subprocess.Popen, out: Path, tau: float, sig: int, timeout: float = 60.0) -> str:
+    """Send sig to the run writing `out` once it has checkpointed past tau; its stderr after it exits."""
+    wait_for_checkpoint(out, tau, proc)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=timeout)
+    return err
+
+
+def kill_mid_run(proc: subprocess.Popen, out: Path, tau: float) -> None:
+    """SIGKILL the run writing `out` once it has checkpointed past tau (no chance to clean up), and reap it."""
+    wait_for_checkpoint(out, tau, proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)

@@ -18,7 +18,7 @@ import pytest
 
 from shearband.hydro import runner
 from shearband.hydro.scene import DnsSceneError, load
-from tests.conftest import wait_for_checkpoint
+from tests.conftest import interrupt_mid_run, kill_mid_run
 
 SCENE = """
 [scene]
@@ -143,9 +143,7 @@ def test_a_finished_run_is_neither_overwritten_silently_nor_resumed(tmp_path, ca
 def test_an_interrupt_ends_the_run_cleanly_with_its_state_saved(tmp_path, sig, code):
     out = tmp_path / "run"
     proc = start(scene_file(tmp_path, tau_end=20.0, snapshots="[0.01, 19.0]"), out)
-    wait_for_checkpoint(out, 0.02, proc)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
+    err = interrupt_mid_run(proc, out, 0.02, sig)
     assert proc.returncode == code
     assert "Traceback" not in err and "interrupted" in err and "--resume" in err
     s = runner.read_summary(out)
@@ -162,9 +160,7 @@ def test_a_killed_run_resumes_to_bit_identical_fields(tmp_path):
     ref = runner.run_scene(load(scene), out=tmp_path / "ref", figures=False)
     out = tmp_path / "killed"
     proc = start(scene, out)
-    wait_for_checkpoint(out, 0.1, proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    kill_mid_run(proc, out, 0.1)
     assert runner.read_summary(out)["status"] == "running"
     with pytest.raises(runner.ResumeError, match="nx: 24 recorded, 32 given"):
         runner.run_scene(load(scene, ["grid.nx=32"]), out=out, mode="resume", figures=False)

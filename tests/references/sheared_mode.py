@@ -41,7 +41,7 @@ import math
 import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import mpmath
 import numpy as np
@@ -53,6 +53,16 @@ _NAMES = ("C0", "Ax", "Ay", "Bxx", "Bxy", "Byy")
 # --------------------------------------------------------------------------------------------------------------
 # Table 1, Eq. (7) and their nu-derivatives, in mpmath (any working precision)
 # --------------------------------------------------------------------------------------------------------------
+
+
+class Mode(NamedTuple):
+    """One sheared-frame Fourier mode about phi_0 = (nu0, eps y, 0, theta0): k(0) = eps (q_xi, q_zeta)."""
+
+    nu0: float
+    theta0: float
+    eps: float
+    q_xi: float
+    q_zeta: float
 
 
 def _transport_mp(nu: Any, e: Any) -> dict[str, Any]:
@@ -261,11 +271,7 @@ def _precision(dps: int, rho: float) -> tuple[int, int]:
 
 
 def _trajectory(
-    nu0: float,
-    theta0: float,
-    eps: float,
-    q_xi: float,
-    q_zeta: float,
+    mode: Mode,
     taus: Sequence[float],
     start: str | Sequence[complex],
     dps: int,
@@ -278,6 +284,7 @@ def _trajectory(
     After each step the fixed-point vector is renormalised by a power of two (exact for the usual decay) and
     the exponent accumulated, so no scale leaves the fixed-point range.
     """
+    nu0, theta0, eps, q_xi, q_zeta = mode
     bits, wdps = _precision(dps, rho)
     mats = {name: mpmath.matrix(val) for name, val in coefficients_mp(nu0, theta0, eps, wdps).items()}
     mask = {name: np.array([[mats[name][i, j] != 0 for j in range(4)] for i in range(4)]) for name in _NAMES}
@@ -335,11 +342,7 @@ def _trajectory(
 
 
 def ln_ratio_mp(
-    nu0: float,
-    theta0: float,
-    eps: float,
-    q_xi: float,
-    q_zeta: float,
+    mode: Mode,
     taus: Sequence[float],
     start: str | Sequence[complex] = "least-stable",
     dps: int = 200,
@@ -347,11 +350,12 @@ def ln_ratio_mp(
     stats: dict[str, Any] | None = None,
 ) -> list[Any]:
     """ln(|nu_hat(t)| / |nu_hat(0)|) at t = tau/eps^2 as mpmath numbers (see ln_ratio); stats gets the cost."""
+    nu0, theta0, eps, q_xi, q_zeta = mode
     _, wdps = _precision(dps, rho)
     with mpmath.workdps(wdps):
         out = []
         ln_nu0 = None
-        for _, _, y, ln_scale in _trajectory(nu0, theta0, eps, q_xi, q_zeta, [0.0, *taus], start, dps, rho, stats):
+        for _, _, y, ln_scale in _trajectory(mode, [0.0, *taus], start, dps, rho, stats):
             ln_nu = mpmath.log(abs(y[0])) + ln_scale if y[0] != 0 else -mpmath.inf
             if ln_nu0 is None:
                 ln_nu0 = ln_nu
@@ -360,26 +364,17 @@ def ln_ratio_mp(
     return out
 
 
-def ln_ratio(
-    nu0: float,
-    theta0: float,
-    eps: float,
-    q_xi: float,
-    q_zeta: float,
-    taus: Sequence[float],
-    start: str | Sequence[complex] = "least-stable",
-    dps: int = 200,
-    rho: float = 12.0,
-) -> list[float]:
+def ln_ratio(mode: Mode, taus: Sequence[float], **kw: Any) -> list[float]:
     """ln(|nu_hat(t)| / |nu_hat(0)|) of one sheared-frame mode, k(0) = eps (q_xi, q_zeta), at t = tau/eps^2.
 
-    start='least-stable' begins on the eigenvector of L(k(0)) with the largest real part (or pass a 4-vector).
+    Keywords as ln_ratio_mp: start='least-stable' begins on the eigenvector of L(k(0)) with the largest real
+    part (or pass a 4-vector); dps, rho set the resolution and the step.
     Resolution 10^-dps is what matters beyond the change of least damped branch: the branch that takes over
     is seeded by components far below the solution (about 10^-40 at nu0 = 0.2 and beyond 10^-100 at
     nu0 = 0.26, for the table's parameters), which round-off must not swamp.  The default dps = 200 converges
     every case of the table (checked there against dps 150 and 300 with other step sizes).
     """
-    return [float(v) for v in ln_ratio_mp(nu0, theta0, eps, q_xi, q_zeta, taus, start, dps, rho)]
+    return [float(v) for v in ln_ratio_mp(mode, taus, **kw)]
 
 
 def _decompose(mats: dict[str, Any], kx: Any, ky: Any, y: list[Any]) -> dict[str, Any]:
@@ -403,40 +398,8 @@ def _decompose(mats: dict[str, Any], kx: Any, ky: Any, y: list[Any]) -> dict[str
     return entry
 
 
-def branches(
-    nu0: float,
-    theta0: float,
-    eps: float,
-    q_xi: float,
-    q_zeta: float,
-    taus: Sequence[float],
-    start: str | Sequence[complex] = "least-stable",
-    dps: int = 200,
-    rho: float = 12.0,
-) -> list[dict[str, Any]]:
-    """Eigen-branch content of the solution at each tau (which branch dominates when).
-
-    Per tau: the eigenvalues of L(k(t)) by decreasing real part, log10 |a_j r_j[0] / nu_hat| (share of the
-    density component) and log10 |a_j| / ||y||_inf, for y = sum_j a_j r_j.  The instantaneous decomposition
-    also holds the adiabatic (slaved) corrections, so small shares are upper bounds on the free components.
-    """
-    _, wdps = _precision(dps, rho)
-    mats = {name: mpmath.matrix(val) for name, val in coefficients_mp(nu0, theta0, eps, wdps).items()}
-    out = []
-    with mpmath.workdps(wdps):
-        kx = mpmath.mpf(eps) * mpmath.mpf(q_xi)
-        traj = _trajectory(nu0, theta0, eps, q_xi, q_zeta, taus, start, dps, rho, None)
-        for tau, (_, ky, y, _) in zip(taus, traj, strict=True):
-            out.append({"tau": tau, **_decompose(mats, kx, ky, y)})
-    return out
-
-
 def ln_ratio_double(
-    nu0: float,
-    theta0: float,
-    eps: float,
-    q_xi: float,
-    q_zeta: float,
+    mode: Mode,
     taus: Sequence[float],
     rtol: float = 1e-13,
     chunk: float = 20.0,
@@ -446,6 +409,7 @@ def ln_ratio_double(
     An independent check of the integrator where the problem is well conditioned (before the least damped
     branch changes); beyond that it shows how far round-off alone moves the answer.
     """
+    nu0, theta0, eps, q_xi, q_zeta = mode
     from scipy.integrate import solve_ivp
 
     mats = coefficients(nu0, theta0, eps)
@@ -504,7 +468,7 @@ def _agreement_digits(a: Any, b: Any, cap: int = 30) -> int:
 def table_case(nu0: float, q_labels: tuple[str, str]) -> dict[str, Any]:
     """One row of the table: reference run (with branch content), precision and step checks, low-precision runs."""
     q_xi, q_zeta = q_value(q_labels[0]), q_value(q_labels[1])
-    args = (nu0, TABLE_THETA0, TABLE_EPS, q_xi, q_zeta)
+    mode = Mode(nu0, TABLE_THETA0, TABLE_EPS, q_xi, q_zeta)
     dps, rho = REFERENCE_RUN["dps"], REFERENCE_RUN["rho"]
     _, wdps = _precision(int(dps), rho)
     mats = {name: mpmath.matrix(val) for name, val in coefficients_mp(nu0, TABLE_THETA0, TABLE_EPS, wdps).items()}
@@ -514,7 +478,7 @@ def table_case(nu0: float, q_labels: tuple[str, str]) -> dict[str, Any]:
     with mpmath.workdps(wdps):
         kx = mpmath.mpf(TABLE_EPS) * mpmath.mpf(q_xi)
         ln0 = None
-        traj = _trajectory(*args, [0.0, *TABLE_TAUS], "least-stable", int(dps), rho, stats)
+        traj = _trajectory(mode, [0.0, *TABLE_TAUS], "least-stable", int(dps), rho, stats)
         for tau, (_, ky, y, ln_scale) in zip([0.0, *TABLE_TAUS], traj, strict=True):
             ln_nu = mpmath.log(abs(y[0])) + ln_scale
             if ln0 is None:
@@ -537,7 +501,7 @@ def table_case(nu0: float, q_labels: tuple[str, str]) -> dict[str, Any]:
     for run in (*CHECK_RUNS, *LOW_PRECISION_RUNS):
         st: dict[str, Any] = {}
         clock = time.perf_counter()
-        other = ln_ratio_mp(*args, TABLE_TAUS, dps=int(run["dps"]), rho=run["rho"], stats=st)
+        other = ln_ratio_mp(mode, TABLE_TAUS, dps=int(run["dps"]), rho=run["rho"], stats=st)
         agree = [_agreement_digits(a, b) for a, b in zip(values, other, strict=True)]
         runs.append(
             {
@@ -554,7 +518,7 @@ def table_case(nu0: float, q_labels: tuple[str, str]) -> dict[str, Any]:
         else:
             low[f"dps{run['dps']}"] = [float(v) for v in other]
     clock = time.perf_counter()
-    low["double_dop853"] = ln_ratio_double(*args, TABLE_TAUS)
+    low["double_dop853"] = ln_ratio_double(mode, TABLE_TAUS)
     runs.append({"double_dop853": True, "rtol": 1e-13, "seconds": round(time.perf_counter() - clock, 1)})
     return {
         "nu0": nu0,

@@ -68,7 +68,7 @@ def test_streamwise_uniform_mode_grows_exactly_at_its_eigenvalue(q_zeta: float) 
     """q_xi = 0: k does not move, the start eigenvector stays one, ln|nu_hat| = Re(lambda) t."""
     taus = [0.05, 0.3]
     stats: dict = {}
-    got = sm.ln_ratio_mp(NU0, THETA0, EPS, 0.0, q_zeta, taus, dps=30, stats=stats)
+    got = sm.ln_ratio_mp(sm.Mode(NU0, THETA0, EPS, 0.0, q_zeta), taus, dps=30, stats=stats)
     with mpmath.workdps(40):
         for tau, value in zip(taus, got, strict=True):
             exact = stats["eigenvalue"].real * mpmath.mpf(tau) / mpmath.mpf(EPS) ** 2
@@ -77,8 +77,8 @@ def test_streamwise_uniform_mode_grows_exactly_at_its_eigenvalue(q_zeta: float) 
 
 def test_oblique_mode_is_converged_in_precision_and_step() -> None:
     taus = [0.01, 0.05, 0.1]
-    coarse = sm.ln_ratio_mp(NU0, THETA0, EPS, math.pi, math.pi, taus, dps=30, rho=8.0)
-    fine = sm.ln_ratio_mp(NU0, THETA0, EPS, math.pi, math.pi, taus, dps=45, rho=4.0)
+    coarse = sm.ln_ratio_mp(sm.Mode(NU0, THETA0, EPS, math.pi, math.pi), taus, dps=30, rho=8.0)
+    fine = sm.ln_ratio_mp(sm.Mode(NU0, THETA0, EPS, math.pi, math.pi), taus, dps=45, rho=4.0)
     for a, b in zip(coarse, fine, strict=True):
         assert abs(a - b) < mpmath.mpf(10) ** -25 * abs(b)
 
@@ -86,8 +86,8 @@ def test_oblique_mode_is_converged_in_precision_and_step() -> None:
 def test_independent_double_precision_integrator_agrees_before_the_branch_change() -> None:
     taus = [0.01, 0.02, 0.05, 0.1]
     for q_xi, q_zeta in ((math.pi, math.pi), (math.pi, 10 * math.pi)):
-        ref = sm.ln_ratio(NU0, THETA0, EPS, q_xi, q_zeta, taus, dps=30)
-        dbl = sm.ln_ratio_double(NU0, THETA0, EPS, q_xi, q_zeta, taus, rtol=1e-12)
+        ref = sm.ln_ratio(sm.Mode(NU0, THETA0, EPS, q_xi, q_zeta), taus, dps=30)
+        dbl = sm.ln_ratio_double(sm.Mode(NU0, THETA0, EPS, q_xi, q_zeta), taus, rtol=1e-12)
         assert np.allclose(dbl, ref, rtol=1e-10, atol=1e-10)
 
 
@@ -109,5 +109,5 @@ def test_table_covers_the_requested_cases_and_is_converged() -> None:
 def test_table_rows_are_reproduced_by_the_code_at_early_times(index: int) -> None:
     case = _table()["cases"][index]
     taus = case["tau"][:3]
-    got = sm.ln_ratio(case["nu0"], THETA0, EPS, case["q_xi_value"], case["q_zeta_value"], taus, dps=30)
+    got = sm.ln_ratio(sm.Mode(case["nu0"], THETA0, EPS, case["q_xi_value"], case["q_zeta_value"]), taus, dps=30)
     assert np.allclose(got, case["ln_ratio"][:3], rtol=1e-13, atol=1e-13)

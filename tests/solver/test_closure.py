@@ -45,7 +45,7 @@ def reference(nu0: float, q: tuple[str, str]) -> list[float]:
             if case["nu0"] == nu0 and (case["q_xi"], case["q_zeta"]) == q:
                 return [case["ln_ratio"][case["tau"].index(t)] for t in TAUS]
     qx, qz = (sheared_mode.q_value(s) for s in q)
-    return sheared_mode.ln_ratio(nu0, THETA0, EPS, qx, qz, TAUS, dps=40)
+    return sheared_mode.ln_ratio(sheared_mode.Mode(nu0, THETA0, EPS, qx, qz), TAUS, dps=40)
 
 
 @pytest.fixture(scope="module", params=[0.20, 0.26])
@@ -260,7 +260,7 @@ def test_closure_command_prints_the_closure_and_the_hydrodynamics(capsys):
     ref = reference(0.20, ("pi", "pi"))[0]  # tau = 0.05
     assert rec["ln_ratio_hydro"][1] == pytest.approx(ref, abs=1e-9)
     assert rec["ln_ratio_hydro"][0] == pytest.approx(
-        sheared_mode.ln_ratio(0.2, THETA0, EPS, math.pi, math.pi, [0.01], dps=30)[0], abs=1e-9)
+        sheared_mode.ln_ratio(sheared_mode.Mode(0.2, THETA0, EPS, math.pi, math.pi), [0.01], dps=30)[0], abs=1e-9)
 
 
 @pytest.mark.parametrize(

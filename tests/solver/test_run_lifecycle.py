@@ -15,7 +15,7 @@ import pytest
 from shearband.solver import output, runner
 from shearband.solver.runner import ResumeError
 from shearband.solver.scene import load
-from tests.conftest import wait_for_checkpoint
+from tests.conftest import interrupt_mid_run, kill_mid_run
 
 SCENE = """
 [scene]
@@ -66,9 +66,7 @@ def start(scene: Path, out: Path, *extra: str, **kw) -> subprocess.Popen:
 def test_an_interrupt_ends_the_run_cleanly_with_its_state_saved(tmp_path, sig, code):
     out = tmp_path / "run"
     proc = start(scene_file(tmp_path), out)
-    wait_for_checkpoint(out, 0.5, proc)
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
+    err = interrupt_mid_run(proc, out, 0.5, sig)
     assert proc.returncode == code
     assert "Traceback" not in err and "interrupted" in err and "--resume" in err
     s = output.read_summary(out)
@@ -86,9 +84,7 @@ def test_a_killed_run_resumes_to_bit_identical_fields_and_statistics(tmp_path, m
     ref = runner.run_scene(load(scene), out=tmp_path / "ref", figures=False)
     out = tmp_path / "killed"
     proc = start(scene, out)
-    wait_for_checkpoint(out, 1.2, proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    kill_mid_run(proc, out, 1.2)
     assert output.read_summary(out)["status"] == "running"
     resumed = runner.run_scene(load(scene), out=out, mode="resume", figures=False)
     assert resumed["status"] == ref["status"] == "tau-end" and resumed["resumed"]
@@ -134,9 +130,7 @@ def test_resume_accepts_the_same_scene_and_refuses_a_different_one_naming_it(tmp
     scene = scene_file(tmp_path)
     out = tmp_path / "r"
     proc = start(scene, out)
-    wait_for_checkpoint(out, 0.5, proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    kill_mid_run(proc, out, 0.5)
     with pytest.raises(ResumeError, match=r"n: 48 recorded, 32 given"):
         runner.run_scene(load(scene, ["grid.n=32"]), out=out, mode="resume", figures=False)
     other = tmp_path / "empty"
