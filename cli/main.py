@@ -7,6 +7,7 @@ error naming the parameter and its valid range, exit status 2, and no traceback.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from collections.abc import Callable, Sequence
@@ -146,34 +147,33 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     r.set_defaults(func=run)
 
 
-def _add_hydro1d(sub: argparse._SubParsersAction) -> None:
-    """`shearband hydro1d ...`: the direct simulation of the full 1D equations (hydro/hydro1d.py)."""
-    from shearband.hydro import hydro1d
+DELEGATED = (
+    ("hydro1d", "shearband.hydro.hydro1d", "add_hydro1d_arguments", "main_hydro1d",
+     "direct simulation of the full 1D (layering) hydrodynamics, Eqs. (1)-(6)"),
+    ("hydro2d", "shearband.hydro.runner", "add_arguments", "main",
+     "direct simulation of the full 2D hydrodynamics of a scene (scenes/dns-*.toml)"),
+    ("closure", "shearband.solver.closure_query", "add_arguments", "main",
+     "ln(|A(tau)|/|A(0)|) of one sheared-frame mode: the TDGL with a closure, and (--hydro) the linearised"
+     " hydrodynamics"),
+    ("sweep", "shearband.studies.sweep", "add_arguments", "main",
+     "run a sweep file (sweeps/*.toml) on Dask: one table, one figure, cached tasks"),
+)  # fmt: skip
+"""Sub-commands whose arguments and entry point live in their module: (name, module, arguments, main, help)."""
 
-    h = sub.add_parser("hydro1d", help="direct simulation of the full 1D (layering) hydrodynamics, Eqs. (1)-(6)")
-    hydro1d.add_hydro1d_arguments(h)
+
+def _add_delegated(sub: argparse._SubParsersAction, name: str, module: str, arguments: str, main: str,
+                   help_text: str) -> None:  # fmt: skip
+    """`shearband NAME ...` run by module.main(args); a non-zero return is the exit status."""
+    mod = importlib.import_module(module)
+    p = sub.add_parser(name, help=help_text)
+    getattr(mod, arguments)(p)
 
     def run(args: argparse.Namespace) -> None:
-        status = hydro1d.main_hydro1d(args)
+        status = getattr(mod, main)(args)
         if status:
             sys.exit(status)
 
-    h.set_defaults(func=run)
-
-
-def _add_hydro2d(sub: argparse._SubParsersAction) -> None:
-    """`shearband hydro2d SCENE [--out DIR] [--set KEY=VALUE ...] [--overwrite | --resume DIR]` (hydro/runner.py)."""
-    from shearband.hydro import runner as hydro_runner
-
-    h = sub.add_parser("hydro2d", help="direct simulation of the full 2D hydrodynamics of a scene (scenes/dns-*.toml)")
-    hydro_runner.add_arguments(h)
-
-    def run(args: argparse.Namespace) -> None:
-        status = hydro_runner.main(args)
-        if status:
-            sys.exit(status)
-
-    h.set_defaults(func=run)
+    p.set_defaults(func=run)
 
 
 def _add_bench(sub: argparse._SubParsersAction) -> None:
@@ -189,37 +189,6 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--json", action="store_true", help="print the results as JSON")
     b.add_argument("--out", default="bench", help="output directory of the full run (default bench/)")
     b.set_defaults(func=bench)
-
-
-def _add_closure(sub: argparse._SubParsersAction) -> None:
-    """`shearband closure ...`: one sheared-frame mode of the 2D TDGL against the linearised hydrodynamics."""
-    from shearband.solver import closure_query
-
-    c = sub.add_parser("closure", help="ln(|A(tau)|/|A(0)|) of one sheared-frame mode: the TDGL with a closure, and"
-                       " (--hydro) the linearised hydrodynamics")
-    closure_query.add_arguments(c)
-
-    def run(args: argparse.Namespace) -> None:
-        status = closure_query.main(args)
-        if status:
-            sys.exit(status)
-
-    c.set_defaults(func=run)
-
-
-def _add_sweep(sub: argparse._SubParsersAction) -> None:
-    """`shearband sweep SWEEP.toml [--scheduler ADDRESS | --workers N] [--out DIR] [--retry-failed]`."""
-    from shearband.studies import sweep
-
-    s = sub.add_parser("sweep", help="run a sweep file (sweeps/*.toml) on Dask: one table, one figure, cached tasks")
-    sweep.add_arguments(s)
-
-    def run(args: argparse.Namespace) -> None:
-        status = sweep.main(args)
-        if status:
-            sys.exit(status)
-
-    s.set_defaults(func=run)
 
 
 def _state_arguments(p: argparse.ArgumentParser) -> None:
@@ -268,11 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_linear_survey)
     _add_run(sub)
-    _add_hydro1d(sub)
-    _add_hydro2d(sub)
-    _add_closure(sub)
+    for entry in DELEGATED:
+        _add_delegated(sub, *entry)
     _add_bench(sub)
-    _add_sweep(sub)
     return p
 
 
