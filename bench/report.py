@@ -322,10 +322,12 @@ def report(res: dict) -> str:
         L += [
             "## 4. Model no more than a scene needs: the 2D -> 1D switch",
             "",
-            f"Tolerance switch_tol = {sw['switch_tol']:g} (solver/runner.py): the run switches once the remaining"
-            " xi-coupling (tau_end - tau) sup (4|D1| + |D2|)/h^2 and the xi-variation max|A - <A>_xi| / max|A(0)|"
-            " are both below it. Cubic scenes never touch quintic terms: the cubic kernels contain no gamma_bar"
-            " (tests/test_bench.py reads the generated source).",
+            f"Tolerance switch_tol = {sw['switch_tol']:g} (solver/runner.py), criterion: "
+            + next((sw[n]["switch"]["criterion"] for n in ("paper-supercritical", "paper-subcritical") if n in sw), "-")
+            + ". Where the xi-structure of the initial data persists (the H1-H3 closure: D1, D2 -> 0) the criterion"
+            " never holds and the run stays 2D (no switch: the wall times then differ by noise alone). Cubic scenes"
+            " never touch quintic terms: the cubic kernels contain no gamma_bar (tests/bench/test_bench.py reads the"
+            " generated source).",
             "",
             "| scene | switch at tau (step) | wall 2D | wall with switch | saved | final max abs diff | allowed |",
             "|---|---|---|---|---|---|---|",
@@ -389,6 +391,9 @@ def _summary(res: dict) -> list[str]:
     for name in ("paper-supercritical", "paper-subcritical"):
         r = sw.get(name)
         if r:
+            if not r["switch"].get("switched"):
+                L.append(f"- 2D -> 1D switch on {name}: does not switch (the xi-structure stays above switch_tol).")
+                continue
             L.append(
                 f"- 2D -> 1D switch on {name}: at tau = {_f(r['switch'].get('tau'), '.3g')}, saves"
                 f" {100 * r['time_saved_fraction']:.0f}% of the wall time; final field changed by"

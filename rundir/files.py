@@ -14,16 +14,22 @@ import numpy as np
 from . import atomic, provenance
 
 
-def json_safe(x):
-    """JSON-safe: numpy scalars to Python, floats that are not finite to strings, tuples to lists."""
+def json_safe(x: object, digits: int | None = None) -> object:
+    """JSON-safe: numpy scalars to Python, tuples to lists, floats that are not finite to strings.
+
+    With digits: floats to that many significant digits and non-finite ones to null (committed result files,
+    which must not change with the last bits of a platform's arithmetic).
+    """
     if isinstance(x, Mapping):
-        return {str(k): json_safe(v) for k, v in x.items()}
+        return {str(k): json_safe(v, digits) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [json_safe(v) for v in x]
+        return [json_safe(v, digits) for v in x]
     if isinstance(x, np.ndarray):
-        return json_safe(x.tolist())
+        return json_safe(x.tolist(), digits)
     if isinstance(x, np.generic):
         x = x.item()
+    if isinstance(x, float) and digits is not None:
+        return float(f"{x:.{digits}g}") if math.isfinite(x) else None
     if isinstance(x, float) and not math.isfinite(x):
         return str(x)
     return x

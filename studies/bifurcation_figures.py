@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearband.rundir.files import json_safe as clean
+from shearband.rundir.files import json_safe
 
 from . import artefact, sweep
 from . import bifurcation as bf
@@ -348,11 +348,11 @@ def main(argv: list[str] | None = None) -> None:
     if what in ("bifurcation", "all"):
         doc = bifurcation_summary()
         doc["description"] = (bf.__doc__ or "").strip()
-        artefact.write_json(RESULTS / "bifurcation.json", clean(doc), gen, INPUTS)
+        artefact.write_json(RESULTS / "bifurcation.json", json_safe(doc, digits=10), gen, INPUTS)
     if what in ("hysteresis", "all"):
         doc = hysteresis_summary()
         doc["description"] = (hy.__doc__ or "").strip()
-        artefact.write_json(RESULTS / "hysteresis.json", clean(doc), gen, INPUTS)
+        artefact.write_json(RESULTS / "hysteresis.json", json_safe(doc, digits=10), gen, INPUTS)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from shearband.hydro.hydro1d import Hydro1DParams, simulate
-from shearband.rundir.files import json_safe as clean
+from shearband.rundir.files import json_safe
 
 from . import artefact
 from . import bifurcation as bf
@@ -178,7 +178,8 @@ def main() -> None:
     doc = run(scene=SCENE)
     doc["description"] = (__doc__ or "").strip()
     figure(doc, artefact.RESULTS / "timeseries.png")
-    artefact.write_json(artefact.RESULTS / "timeseries.json", clean(doc), "shearband.studies.timeseries", INPUTS)
+    artefact.write_json(artefact.RESULTS / "timeseries.json", json_safe(doc, digits=10), "shearband.studies.timeseries",
+                        INPUTS)  # fmt: skip
 
 
 if __name__ == "__main__":
