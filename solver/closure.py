@@ -384,10 +384,15 @@ class AdiabaticClosure(Closure):
         self._plans: dict[bytes, _GridPlan] = {}
 
     @classmethod
-    def derived(cls, nu0: float, theta0: float, eps: float) -> AdiabaticClosure:
-        """q_c from generated/coefficients.json (the linear theory's n pi of largest sigma if the row is absent)."""
-        from . import linear_theory, tables
+    def derived(cls, nu0: float, theta0: float, eps: float, L: float | None = None) -> AdiabaticClosure:
+        """q_c of the box: in the paper's (L = 2/eps) from generated/coefficients.json (the linear theory's n pi
+        of largest sigma if the row is absent); in a box of height L (particle diameters) its critical harmonic
+        2 pi m / (eps L) (solver/landau.py critical_mode)."""
+        from . import landau, linear_theory, tables
 
+        if L is not None and abs(eps * L - 2.0) > 1e-12:
+            theta0, e = landau.resolve(nu0, theta0, None, eps)
+            return cls(nu0, theta0, eps, 2 * math.pi * landau.critical_mode(nu0, theta0, e, eps, L) / (eps * L))
         try:
             q_c = float(tables.coefficient_row(nu0, theta0)["q_c"])
         except TableError:
@@ -747,9 +752,6 @@ def closure_for_scene(scene) -> tuple[Closure, str]:
     try:
         if kind == "hybrid-H1-H3":
             return HybridClosure.derived(scene.nu0, scene.theta0, scene.eps), "derived (hybrid-H1-H3)"
-        if scene.L is not None and abs(scene.eps * scene.L - 2.0) > 1e-12:
-            raise SceneError("the adiabatic closure takes q_c of the paper's box L = 2/eps only (physics.L ="
-                             f" {scene.L:g}); use coefficients.closure = 'constant'")  # fmt: skip
-        return AdiabaticClosure.derived(scene.nu0, scene.theta0, scene.eps), "derived (adiabatic)"
+        return AdiabaticClosure.derived(scene.nu0, scene.theta0, scene.eps, scene.L), "derived (adiabatic)"
     except (TableError, ParameterError) as exc:
         raise SceneError(str(exc)) from None

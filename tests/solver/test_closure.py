@@ -18,7 +18,7 @@ from shearband.derive import closure as derive_closure
 from shearband.derive import hybrid as derive_hybrid
 from shearband.generated import closure as generated_closure
 from shearband.rundir.errors import BlowUp
-from shearband.solver import closure_query, linear_theory, runner, spectral
+from shearband.solver import closure_query, landau, linear_theory, runner, spectral
 from shearband.solver.closure import AdiabaticClosure, HybridClosure, closure_for_scene
 from shearband.solver.coefficients import Coefficients
 from shearband.solver.scene import SceneError, with_overrides
@@ -46,6 +46,27 @@ def reference(nu0: float, q: tuple[str, str]) -> list[float]:
                 return [case["ln_ratio"][case["tau"].index(t)] for t in TAUS]
     qx, qz = (sheared_mode.q_value(s) for s in q)
     return sheared_mode.ln_ratio(sheared_mode.Mode(nu0, THETA0, EPS, qx, qz), TAUS, dps=40)
+
+
+LONG_BOX = (0.45, 3964.63)
+"""nu0 and box height L (d) of the unstable band scene (scenes/dns-band-nu045.toml): 1.05 L_c."""
+LONG_BOX_BOUND = 1.6
+"""|closure - reference| in units of ln over TAUS in that box, as measured (at most 1.48); a zero closure is off by
+up to 3.8 there (the transient growth of (1, 1), the decay of (2, 0))."""
+
+
+def test_adiabatic_closure_of_a_long_box_takes_its_critical_harmonic_and_follows_the_hydrodynamics():
+    nu0, L = LONG_BOX
+    row = landau.coefficients(nu0, THETA0, None, EPS, L)
+    closure = AdiabaticClosure.derived(nu0, THETA0, EPS, L)
+    assert closure.q_c == pytest.approx(2 * math.pi / (EPS * L), rel=1e-14) == row["q_c"]
+    for m_xi, m_zeta in ((1, 0), (2, 0), (1, 1), (1, -1)):
+        K_xi, K_zeta = (2 * math.pi * m / (EPS * L) for m in (m_xi, m_zeta))
+        mode = sheared_mode.Mode(nu0, THETA0, EPS, K_xi, row["q_c"] + K_zeta)
+        ref = np.array(sheared_mode.ln_ratio(mode, TAUS, dps=30))
+        got = np.array(closure_query.ln_ratio(closure, row["sigma_c"], row["D"], K_xi, K_zeta, TAUS))
+        assert np.all(np.abs(got - ref) <= LONG_BOX_BOUND), f"mode ({m_xi}, {m_zeta}): {got - ref}"
+        assert np.max(np.abs(ref - row["sigma_c"] * np.array(TAUS))) > 0.3  # the hydrodynamics does act here
 
 
 @pytest.fixture(scope="module", params=[0.20, 0.26])
