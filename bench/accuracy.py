@@ -31,13 +31,12 @@ scheme against auto, interleaved (wall time of the stepping, steps, errors).
 
 from __future__ import annotations
 
-import json
 import math
 import time
 
 import numpy as np
 
-from shearband.rundir.files import json_safe as _plain
+from shearband.rundir.files import json_safe, write_json
 from shearband.solver import spectral
 from shearband.solver.coefficients import Coefficients
 from shearband.solver.initial import initial_field
@@ -590,7 +589,7 @@ def method_model(log=print, path=None, scenes=MODEL_SCENES, headline: bool = Tru
         measured = {name: _model_scene_runs(name, tmp, log=log) for name in scenes}
         machine["loadavg_at_end"] = _loadavg()
         model = fit_model(measured, machine)
-        path.write_text(json.dumps(_plain(model), indent=1) + "\n")
+        write_json(path, model)
         log(f"  wrote {path}")
         default, wp.MODEL_PATH = wp.MODEL_PATH, path  # the runs below choose from the model just written
         try:
@@ -605,7 +604,7 @@ def method_model(log=print, path=None, scenes=MODEL_SCENES, headline: bool = Tru
         finally:
             wp.MODEL_PATH = default
     runs = {name: {k: m[k] for k in ("reference", "paper", "spectral")} for name, m in measured.items()}
-    return _plain({"path": str(path), "model": model, "runs": runs, "choice_checks": checks, "headline": heads})
+    return json_safe({"path": str(path), "model": model, "runs": runs, "choice_checks": checks, "headline": heads})
 
 
 def _check_line(r: dict) -> str:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearband.rundir.files import json_safe as _clean
+from shearband.rundir.files import json_safe, write_json
 from shearband.solver import kernels
 
 from . import accuracy, dns, report
@@ -78,10 +78,10 @@ def full(out: Path, log=print) -> dict:
     res["dns"] = dns.bench(log=log)
     res["wall_time_s"] = time.perf_counter() - t0
     out.mkdir(parents=True, exist_ok=True)
-    (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
+    write_json(out / "results.json", res)
     res["charts"] = [str(p) for p in report.charts(res, out)]
     (out / "report.md").write_text(report.report(res))
-    (out / "results.json").write_text(json.dumps(_clean(res), indent=1) + "\n")
+    write_json(out / "results.json", res)
     return res
 
 
@@ -119,7 +119,7 @@ def cli(args) -> None:
     except (BenchError, kernels.KernelError) as exc:
         fail(str(exc))
     if args.json:
-        print(json.dumps(_clean(res if args.quick else {k: res[k] for k in res if k != "work_precision"}), indent=1))
+        print(json.dumps(json_safe(res if args.quick else {k: res[k] for k in res if k != "work_precision"}), indent=1))
     elif args.quick:
         for k, v in res.items():
             print(f"{k:<30s} {v:.6g}" if isinstance(v, float) else f"{k:<30s} {v}")

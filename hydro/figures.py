@@ -19,7 +19,6 @@ from shearband.rundir.figstyle import save as _save
 
 from .output import read_series, read_snapshot, read_summary
 
-MAX_MAPS = 4
 MARKERS = ("s", "o", "^", "D", "v", "P")
 
 
@@ -38,18 +37,14 @@ def title(summary: dict, what: str) -> str:
 
 
 def map_entries(summary: dict) -> list[dict]:
-    snaps = summary["snapshots"]
-    wanted = summary["scene"].get("figure_times") or []
-    if wanted:
-        chosen = [e for e in snaps if e.get("requested_tau") in wanted]
-    else:
-        chosen = [e for e in snaps if e["kind"] == "requested"]
-        if not chosen:
-            chosen = [e for e in snaps if e["kind"] == "initial"] + [e for e in snaps if e["kind"] != "initial"][-1:]
-    if len(chosen) > MAX_MAPS:
-        idx = np.unique(np.linspace(0, len(chosen) - 1, MAX_MAPS).round().astype(int))
-        chosen = [chosen[i] for i in idx]
-    return sorted(chosen, key=lambda e: e["tau"])
+    """The snapshots the maps show: the figure times, else the requested times, else the first and the last."""
+
+    def default(snaps: list[dict]) -> list[dict]:
+        requested = [e for e in snaps if e["kind"] == "requested"]
+        first, later = [e for e in snaps if e["kind"] == "initial"], [e for e in snaps if e["kind"] != "initial"]
+        return requested or first + later[-1:]
+
+    return figstyle.map_entries(summary, default)
 
 
 def maps(s: dict, run_dir: Path, entries: list[dict], data: list[dict]) -> Path:

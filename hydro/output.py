@@ -13,21 +13,12 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from shearband.rundir import files
-
-__all__ = ["CHECKPOINT", "FIELD_FORMAT", "FORMAT", "SERIES", "clean", "read_series", "read_snapshot", "read_summary",
-           "write_json"]  # fmt: skip
+__all__ = ["CHECKPOINT", "FIELD_FORMAT", "FORMAT", "SERIES", "read_series", "read_snapshot", "read_summary"]
 
 FORMAT = "shearband-dns-run/1"
 FIELD_FORMAT = "shearband-dns-field/1"
 CHECKPOINT = "checkpoint.h5"
 SERIES = "series.h5"
-
-
-clean = files.json_safe
-write_json = files.write_json
-h5_replacing = files.h5_replacing
-write_attrs = files.write_attrs
 
 
 def read_snapshot(run_dir: Path, entry: Mapping) -> dict:

@@ -33,7 +33,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -45,8 +44,15 @@ import numpy as np
 from shearband.rundir import interrupts, provenance
 from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
 from shearband.rundir.errors import BlowUp, ParameterError
-from shearband.rundir.files import write_failure
-from shearband.rundir.lifecycle import Lifecycle, ResumeError, check_resumable, default_directory, description
+from shearband.rundir.files import h5_replacing, json_safe, write_attrs, write_json
+from shearband.rundir.lifecycle import (
+    Lifecycle,
+    ResumeError,
+    check_resumable,
+    default_directory,
+    description,
+    run_command,
+)
 from shearband.rundir.progress import Progress
 
 from .hydro2d import ETDRK4, FIELDS, Hydro2D, run
@@ -55,14 +61,10 @@ from .output import (
     FIELD_FORMAT,
     FORMAT,
     SERIES,
-    clean,
     read_series,
     read_snapshot,
     read_summary,
-    write_json,
 )
-from .output import h5_replacing as _h5
-from .output import write_attrs as _attrs
 from .scene import DnsScene, DnsSceneError, initial_state, load, params
 
 __all__ = ["CHECKPOINT", "FORMAT", "SERIES", "ResumeError", "add_arguments", "main", "read_series", "read_snapshot",
@@ -156,7 +158,7 @@ class DnsRun(Lifecycle):
                  "theta0": md.theta0, "e": md.e, "eps": md.eps, "Lx": md.Lx, "Ly": md.Ly, "Nx": md.Nx, "Ny": md.Ny,
                  "dt": it.dt, "frame": "lab (u stored as u - eps y)", "shearband": provenance.package_version(),
                  "git_commit": self.summary["provenance"]["git_commit"]}  # fmt: skip
-        with _h5(self.dir / name) as f:
+        with h5_replacing(self.dir / name) as f:
             for i, fld in enumerate(FIELDS):
                 f.create_dataset(fld, data=lab[i])
             f.create_dataset("x", data=md.x)
@@ -166,7 +168,7 @@ class DnsRun(Lifecycle):
             f.create_dataset("profile", data=dg["profile"])
             f.create_dataset("x_variance", data=dg["x_variance"])
             f.create_dataset("abs_profile", data=dg["abs_profile"])
-            _attrs(f, attrs)
+            write_attrs(f, attrs)
         entry = {"tau": self.tau, "t": it.t, "step": it.steps, "kind": kind, "file": name,
                  "xvar_max": dg["xvar_max"], "profile_amp": dg["profile_amp"], "dnu_max": dg["dnu_max"]}  # fmt: skip
         if requested is not None:
@@ -190,12 +192,12 @@ class DnsRun(Lifecycle):
             arrays["prev_profile"] = self.prev_profile
         s = self.summary
         state = {"integrator": st, "wall": self.wall, "snapshots": s["snapshots"], "steady": s["steady"]}
-        with _h5(self.dir / CHECKPOINT) as f:
+        with h5_replacing(self.dir / CHECKPOINT) as f:
             for k, v in arrays.items():
                 f.create_dataset(k, data=v)
             f.attrs["format"] = "shearband-dns-checkpoint/1"
-            f.attrs["state"] = json.dumps(clean(state))
-        with _h5(self.dir / SERIES) as f:
+            f.attrs["state"] = json.dumps(json_safe(state))
+        with h5_replacing(self.dir / SERIES) as f:
             for k, v in self.series.items():
                 f.create_dataset(k, data=np.asarray(v, float))
         s["checkpoints"]["last_tau"] = self.tau
@@ -342,31 +344,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     """`shearband hydro2d`: one-line errors on stderr; exit 0, 1 (blow-up, write failure), 2 (bad input), 130/143."""
 
-    def fail(code: int, msg: str) -> int:
-        print(f"shearband hydro2d: error: {msg}", file=sys.stderr)
-        return code
+    def start(mode: str, out: str | None) -> dict:
+        if mode == "resume" and getattr(args, "out", None) and os.path.abspath(args.out) != os.path.abspath(out):
+            raise ParameterError("--resume DIR is the run directory: do not give another --out")
+        return run_scene(load(args.scene, args.set or []), out=out, mode=mode, log=print, argv=sys.argv)
 
-    if hasattr(signal, "SIGXFSZ"):
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    if getattr(args, "overwrite", False) and getattr(args, "resume", None):
-        return fail(2, "give at most one of --overwrite and --resume")
-    mode = "resume" if getattr(args, "resume", None) else "overwrite" if getattr(args, "overwrite", False) else "new"
-    if mode == "resume" and getattr(args, "out", None) and os.path.abspath(args.out) != os.path.abspath(args.resume):
-        return fail(2, "--resume DIR is the run directory: do not give another --out")
-    out = args.resume if mode == "resume" else args.out
-    try:
-        scene = load(args.scene, args.set or [])
-        s = run_scene(scene, out=out, mode=mode, log=print, argv=sys.argv)
-    except (DnsSceneError, ParameterError, RunDirectoryError, ResumeError) as exc:
-        return fail(2, str(exc))
-    except BlowUp as exc:
-        return fail(1, str(exc))
-    except OSError as exc:
-        return fail(1, f"write failed: {write_failure(exc)}")
-    if s["status"] == "interrupted":
-        print(f"shearband hydro2d: interrupted by {s['signal']}: state saved; continue with --resume", file=sys.stderr)
-        return int(s["exit_status"])
-    return 0
+    return run_command("shearband hydro2d", args, start, (DnsSceneError, ParameterError, RunDirectoryError,
+                                                          ResumeError))  # fmt: skip
 
 
 def _standalone(argv: list[str] | None = None) -> int:

@@ -3,16 +3,20 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from . import atomic  # noqa: E402
 
 TITLE_PT = 11
+MAX_MAPS = 4
+"""A figure of maps shows at most this many snapshots."""
 plt.rcParams.update({"font.size": 10, "axes.titlesize": TITLE_PT, "axes.labelsize": 11})
 
 
@@ -58,3 +62,15 @@ def mark_snapshots(ax: plt.Axes, summary: dict) -> None:
     for e in summary["snapshots"]:
         if e["kind"] == "requested":
             ax.axvline(e["tau"], color="0.8", lw=0.8, zorder=-1)
+
+
+def map_entries(summary: dict, default: Callable[[list[dict]], list[dict]]) -> list[dict]:
+    """The snapshots a figure of maps shows, in time order: those at the scene's figure times, else default(all);
+    at most MAX_MAPS, evenly spread."""
+    snaps = summary["snapshots"]
+    wanted = summary["scene"].get("figure_times") or []
+    chosen = [e for e in snaps if e.get("requested_tau") in wanted] if wanted else default(snaps)
+    if len(chosen) > MAX_MAPS:
+        idx = np.unique(np.linspace(0, len(chosen) - 1, MAX_MAPS).round().astype(int))
+        chosen = [chosen[i] for i in idx]
+    return sorted(chosen, key=lambda e: e["tau"])

@@ -7,12 +7,14 @@ import hashlib
 import json
 import math
 import os
+import signal
+import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from . import provenance
 from .errors import BlowUp
-from .files import json_safe, mark_failed
+from .files import json_safe, mark_failed, write_failure
 
 RUNS = Path("runs")
 FINISHED = ("finished-steady", "decayed", "tau-end")
@@ -59,6 +61,38 @@ def check_resumable(directory: Path, recorded: dict, now: dict, status: str | No
         raise ResumeError(f"--resume {str(directory)!r}: the run has already ended ({status}); nothing to resume")
     if not checkpoint.is_file():
         raise ResumeError(f"--resume {str(directory)!r}: no checkpoint to resume from")
+
+
+def run_command(prog: str, args: object, start: Callable[[str, str | None], dict],
+                bad_input: tuple[type[Exception], ...]) -> int:  # fmt: skip
+    """The command line of a run: start(mode, directory) with mode new, overwrite (--overwrite) or resume
+    (--resume DIR); one-line errors on stderr. Exit 0, 1 (blow-up, write failure), 2 (bad input: `bad_input`),
+    130/143 (interrupted by SIGINT/SIGTERM, state saved)."""
+
+    def fail(code: int, msg: str) -> int:
+        print(f"{prog}: error: {msg}", file=sys.stderr)
+        return code
+
+    if hasattr(signal, "SIGXFSZ"):  # a file-size limit becomes a write error (EFBIG), not a silent kill
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resume, overwrite = getattr(args, "resume", None), getattr(args, "overwrite", False)
+    if overwrite and resume:
+        return fail(2, "give at most one of --overwrite and --resume")
+    mode = "resume" if resume else "overwrite" if overwrite else "new"
+    try:
+        s = start(mode, resume if mode == "resume" else getattr(args, "out", None))
+    except bad_input as exc:
+        return fail(2, str(exc))
+    except BlowUp as exc:
+        return fail(1, str(exc))
+    except OSError as exc:
+        return fail(1, f"write failed: {write_failure(exc)}")
+    for note in s.get("notes", []):
+        print(f"  note: {note}")
+    if s["status"] == "interrupted":
+        print(f"{prog}: interrupted by {s['signal']}: state saved; continue with --resume", file=sys.stderr)
+        return int(s["exit_status"])
+    return 0
 
 
 class Lifecycle:

@@ -27,7 +27,6 @@ from shearband.rundir.figstyle import save as _save
 
 from .output import SERIES, read_series, read_snapshot, read_summary
 
-MAX_MAPS = 4
 MARKERS = ("s", "o", "^", "D", "v", "P")
 
 
@@ -60,19 +59,15 @@ def _profile(A: np.ndarray) -> np.ndarray:
 
 
 def map_entries(summary: dict) -> list[dict]:
-    """The snapshots the maps show (at most MAX_MAPS), in time order."""
-    snaps = summary["snapshots"]
-    wanted = summary["scene"].get("figure_times") or []
-    if wanted:
-        chosen = [e for e in snaps if e.get("requested_tau") in wanted]
-    elif any(e["kind"] == "figure" for e in snaps):
-        chosen = [e for e in snaps if e["kind"] == "figure"] + [e for e in snaps if e["kind"] == "final"][-1:]
-    else:
-        chosen = [e for e in snaps if e["kind"] == "requested"] or [e for e in snaps if e["kind"] == "initial"]
-    if len(chosen) > MAX_MAPS:
-        idx = np.unique(np.linspace(0, len(chosen) - 1, MAX_MAPS).round().astype(int))
-        chosen = [chosen[i] for i in idx]
-    return sorted(chosen, key=lambda e: e["tau"])
+    """The snapshots the maps show: the figure times, else the growth levels and the final state, else the
+    requested times, else the initial field."""
+
+    def default(snaps: list[dict]) -> list[dict]:
+        if any(e["kind"] == "figure" for e in snaps):
+            return [e for e in snaps if e["kind"] == "figure"] + [e for e in snaps if e["kind"] == "final"][-1:]
+        return [e for e in snaps if e["kind"] == "requested"] or [e for e in snaps if e["kind"] == "initial"]
+
+    return figstyle.map_entries(summary, default)
 
 
 def _space_time(s: dict, run_dir: Path) -> Path:

@@ -32,8 +32,6 @@ CHECKPOINT = "checkpoint.h5"
 SERIES = "series.h5"
 
 
-clean = files.json_safe
-write_json = files.write_json
 
 
 def write_field(path: Path, A: np.ndarray, xi: np.ndarray, zeta: np.ndarray, attrs: Mapping) -> Path:
@@ -74,7 +72,7 @@ def write_checkpoint(path: Path, arrays: Mapping[str, np.ndarray], state: Mappin
         for k, v in arrays.items():
             f.create_dataset(k, data=v)
         f.attrs["format"] = "shearband-checkpoint/1"
-        f.attrs["state"] = json.dumps(clean(state))
+        f.attrs["state"] = json.dumps(files.json_safe(state))
     return Path(path)
 
 

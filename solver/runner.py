@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -40,8 +39,7 @@ import numpy as np
 
 from shearband.rundir import interrupts, provenance
 from shearband.rundir.directory import MARKER, RunDirectory, RunDirectoryError
-from shearband.rundir.errors import BlowUp
-from shearband.rundir.files import write_failure
+from shearband.rundir.files import write_json
 from shearband.rundir.lifecycle import (
     Lifecycle,
     ResumeError,
@@ -49,6 +47,7 @@ from shearband.rundir.lifecycle import (
     default_directory,
     description,
     point_latest,
+    run_command,
 )
 from shearband.rundir.progress import Progress
 
@@ -252,7 +251,7 @@ class Run(Lifecycle):
     def write_summary(self) -> None:
         s = self.summary
         s["steps"], s["tau_final"], s["wall_time_s"] = self.method.steps, self.method.tau, self.wall
-        output.write_json(self.dir / "summary.json", s)
+        write_json(self.dir / "summary.json", s)
 
     def snapshot(self, kind: str, requested: float | None = None) -> None:
         A = self.method.field()
@@ -459,9 +458,8 @@ def run_scene(
             if mode == "resume":
                 run.resume(output.read_summary(rd.path))
             else:
-                output.write_json(rd.path / MARKER, {"format": "shearband-run-description/1",
-                                                     "scene": description(scene), "overrides": dict(scene.overrides),
-                                                     "force": force})  # fmt: skip
+                write_json(rd.path / MARKER, {"format": "shearband-run-description/1", "scene": description(scene),
+                                              "overrides": dict(scene.overrides), "force": force})  # fmt: skip
                 run.summary = run.new_summary(argv)
                 if choice is not None:
                     run.summary["method_choice"] = choice.record
@@ -485,29 +483,9 @@ def cli(args) -> int:
     from .kernels import KernelError
     from .scene import load
 
-    def fail(code: int, msg: str) -> int:
-        print(f"shearband run: error: {msg}", file=sys.stderr)
-        return code
-
-    if hasattr(signal, "SIGXFSZ"):  # a file-size limit becomes a write error (EFBIG), not a silent kill
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    modes = [m for m in ("overwrite", "resume") if getattr(args, m, None)]
-    if len(modes) > 1:
-        return fail(2, "give at most one of --overwrite and --resume")
-    mode = modes[0] if modes else "new"
-    out = args.resume if mode == "resume" else args.out
-    try:
+    def start(mode: str, out: str | None) -> dict:
         scene = load(args.scene, args.set or [])
-        s = run_scene(scene, out=out, force=args.force, mode=mode, log=print, argv=sys.argv)
-    except (SceneError, StabilityError, KernelError, RunDirectoryError, ResumeError) as exc:
-        return fail(2, str(exc))
-    except BlowUp as exc:
-        return fail(1, str(exc))
-    except OSError as exc:
-        return fail(1, f"write failed: {write_failure(exc)}")
-    for note in s.get("notes", []):
-        print(f"  note: {note}")
-    if s["status"] == "interrupted":
-        print(f"shearband run: interrupted by {s['signal']}: state saved; continue with --resume", file=sys.stderr)
-        return int(s["exit_status"])
-    return 0
+        return run_scene(scene, out=out, force=args.force, mode=mode, log=print, argv=sys.argv)
+
+    return run_command("shearband run", args, start, (SceneError, StabilityError, KernelError, RunDirectoryError,
+                                                       ResumeError))  # fmt: skip

@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearband.rundir.files import json_safe as _plain
+from shearband.rundir.files import json_safe
 
 from .coefficients import Coefficients
 from .methods import MIN_RATIO, TAU_RAMP, SpectralMethod, graded_steps
@@ -105,7 +105,7 @@ def signature(scene: Scene, c: Coefficients) -> dict:
     ini = dataclasses.asdict(scene.initial)
     if scene.initial.kind != "random-sines":
         ini = {k: ini[k] for k in ("kind", "amplitude", "path")}
-    return _plain({
+    return json_safe({
         "model": scene.model,
         "dim": scene.dim,
         "nu0": scene.nu0,
@@ -136,7 +136,7 @@ def same_solution(a, b, rtol: float = SIGNATURE_RTOL) -> bool:
 
 def signature_key(sig: Mapping) -> str:
     """16 hex digits of the sha256 of the signature's canonical JSON."""
-    return hashlib.sha256(json.dumps(_plain(sig), sort_keys=True).encode()).hexdigest()[:16]
+    return hashlib.sha256(json.dumps(json_safe(sig), sort_keys=True).encode()).hexdigest()[:16]
 
 
 # --- evaluating the model ---------------------------------------------------------------------------------
